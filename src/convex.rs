@@ -1,0 +1,501 @@
+//! The convex side of SMC (paper §IV-B): for a horizon L and a set of true
+//! guard literals, the linear program over the robots' states and inputs, its
+//! solution by clarabel, and — when it is infeasible — a small infeasibility
+//! certificate (a subset of the guards whose constraints cannot hold together).
+//!
+//! The unguarded part is the same for every proposal: dynamics, the initial
+//! state and the state and input bounds (IV.1). Each [`Guard`] adds rows:
+//! a robot inside a cell (IV.2), a loop closure x_L = x_{k−1} (IV.2), or one
+//! separating half-plane between two robots (IV.3).
+//!
+//! Certificates: the Farkas ray clarabel returns for an infeasible LP is dense
+//! (an interior-point method), so rows are picked by relative weight, the pick
+//! is confirmed by re-solving it alone, and a deletion filter shrinks it to an
+//! irreducible set. Before that, the problem is cut down cheaply: each robot
+//! alone first (decomposition), then the shortest infeasible prefix of time
+//! (the dynamics are causal, so later constraints cannot matter to it).
+
+use crate::world::World;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use std::time::{Duration, Instant};
+
+/// The convex meaning of one guard literal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Guard {
+    /// Robot `robot`'s position at step `t` lies in the planning polygon of `cell`.
+    InCell {
+        /// Robot index.
+        robot: usize,
+        /// Step.
+        t: usize,
+        /// Cell id.
+        cell: usize,
+    },
+    /// The lasso closes: x_L = x_{k−1} for every robot, with L = `horizon`.
+    LoopClosure {
+        /// The horizon L this loop literal belongs to.
+        horizon: usize,
+        /// The loop start k (1 ≤ k ≤ L).
+        k: usize,
+    },
+    /// `sign · (p_a[axis] − p_b[axis]) ≥ ε` at step `t` (one of the 2w literals of IV.3).
+    Separation {
+        /// First robot (a < b).
+        a: usize,
+        /// Second robot.
+        b: usize,
+        /// Step.
+        t: usize,
+        /// 0 for x, 1 for y.
+        axis: usize,
+        /// +1 or −1.
+        positive: bool,
+    },
+}
+
+impl Guard {
+    /// The last step whose variables the guard's rows touch.
+    pub fn time(&self) -> usize {
+        match *self {
+            Guard::InCell { t, .. } | Guard::Separation { t, .. } => t,
+            Guard::LoopClosure { horizon, .. } => horizon,
+        }
+    }
+
+    /// Whether the guard constrains robot `i`.
+    pub fn involves(&self, i: usize) -> bool {
+        match *self {
+            Guard::InCell { robot, .. } => robot == i,
+            Guard::LoopClosure { .. } => true,
+            Guard::Separation { a, b, .. } => a == i || b == i,
+        }
+    }
+}
+
+/// A solved trajectory: per robot, states x_0..x_L and inputs u_0..u_{L−1}.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    /// `states[i][t]` is robot i's state at step t.
+    pub states: Vec<Vec<Vec<f64>>>,
+    /// `inputs[i][t]` is robot i's input over step t.
+    pub inputs: Vec<Vec<Vec<f64>>>,
+}
+
+/// What one LP solve said.
+#[derive(Debug, Clone)]
+pub enum LpOutcome {
+    /// Feasible, with the solution (for the robots asked about; others empty).
+    Feasible(Trajectory),
+    /// Infeasible; `weights[g]` is the Farkas weight of guard g (largest |z| over its rows).
+    Infeasible {
+        /// Per-guard weight, same order as the guards passed in.
+        weights: Vec<f64>,
+    },
+    /// The solver gave no usable answer (numerical trouble); treated as infeasible
+    /// by the caller only after confirmation.
+    Failed(String),
+}
+
+/// Counters for the convex side, for the solver statistics.
+#[derive(Debug, Clone, Default)]
+pub struct ConvexStats {
+    /// Number of LP solves.
+    pub solves: usize,
+    /// Time spent in them.
+    pub time: Duration,
+    /// Time of the last feasible solve with objective (the final plan's LP).
+    pub final_lp_time: Duration,
+}
+
+/// Variable layout of one LP: per robot, x_0..x_T then u_0..u_{T−1}, then (with
+/// the objective) s_0..s_{T−1} with |u| ≤ s.
+struct Layout {
+    horizon: usize,
+    robots: Vec<usize>,
+    offset: Vec<usize>,
+    n_vars: usize,
+    with_objective: bool,
+}
+
+impl Layout {
+    fn new(world: &World, horizon: usize, robots: &[usize], with_objective: bool) -> Layout {
+        let mut offset = vec![usize::MAX; world.robots.len()];
+        let mut n_vars = 0;
+        for &i in robots {
+            let r = &world.robots[i];
+            offset[i] = n_vars;
+            n_vars += (horizon + 1) * r.state_dim() + horizon * r.input_dim();
+            if with_objective {
+                n_vars += horizon * r.input_dim();
+            }
+        }
+        Layout {
+            horizon,
+            robots: robots.to_vec(),
+            offset,
+            n_vars,
+            with_objective,
+        }
+    }
+    fn x(&self, world: &World, i: usize, t: usize, k: usize) -> usize {
+        self.offset[i] + t * world.robots[i].state_dim() + k
+    }
+    fn u(&self, world: &World, i: usize, t: usize, k: usize) -> usize {
+        let r = &world.robots[i];
+        self.offset[i] + (self.horizon + 1) * r.state_dim() + t * r.input_dim() + k
+    }
+    fn s(&self, world: &World, i: usize, t: usize, k: usize) -> usize {
+        let r = &world.robots[i];
+        self.offset[i] + (self.horizon + 1) * r.state_dim() + (self.horizon + t) * r.input_dim() + k
+    }
+    fn pos(&self, world: &World, i: usize, t: usize, axis: usize) -> usize {
+        self.x(world, i, t, world.robots[i].position_index[axis])
+    }
+}
+
+/// Rows of `Ax + s = b`: equalities first (zero cone), then `a·x ≤ b` rows.
+#[derive(Default)]
+struct Rows {
+    eq: Vec<(Vec<(usize, f64)>, f64, Option<usize>)>,
+    le: Vec<(Vec<(usize, f64)>, f64, Option<usize>)>,
+}
+
+impl Rows {
+    fn eq(&mut self, terms: Vec<(usize, f64)>, rhs: f64, guard: Option<usize>) {
+        self.eq.push((terms, rhs, guard));
+    }
+    fn le(&mut self, terms: Vec<(usize, f64)>, rhs: f64, guard: Option<usize>) {
+        self.le.push((terms, rhs, guard));
+    }
+}
+
+/// Builds and solves the LP for `robots` over steps 0..=`horizon` with the
+/// constraints of `guards` (those whose robots are not all in `robots` are
+/// skipped, and so are rows of steps beyond the horizon). With
+/// `with_objective` it minimises Σ‖u‖₁ (the paper's control effort);
+/// otherwise it only decides feasibility.
+pub fn solve(
+    world: &World,
+    horizon: usize,
+    robots: &[usize],
+    guards: &[Guard],
+    with_objective: bool,
+    stats: &mut ConvexStats,
+) -> LpOutcome {
+    let start = Instant::now();
+    let layout = Layout::new(world, horizon, robots, with_objective);
+    let mut rows = Rows::default();
+    base_rows(world, &layout, &mut rows);
+    for (g, guard) in guards.iter().enumerate() {
+        guard_rows(world, &layout, guard, g, &mut rows);
+    }
+    let outcome = run_clarabel(world, &layout, &rows, guards.len());
+    let elapsed = start.elapsed();
+    stats.solves += 1;
+    stats.time += elapsed;
+    if with_objective && matches!(outcome, LpOutcome::Feasible(_)) {
+        stats.final_lp_time = elapsed;
+    }
+    outcome
+}
+
+/// Dynamics (II.1), initial state and bounds (IV.1), and the ℓ1 epigraph.
+fn base_rows(world: &World, layout: &Layout, rows: &mut Rows) {
+    for &i in &layout.robots {
+        let r = &world.robots[i];
+        let (n, m) = (r.state_dim(), r.input_dim());
+        for k in 0..n {
+            rows.eq(vec![(layout.x(world, i, 0, k), 1.0)], r.x0[k], None);
+        }
+        for t in 0..layout.horizon {
+            // x_{t+1} − A x_t − B u_t = 0
+            for k in 0..n {
+                let mut terms = vec![(layout.x(world, i, t + 1, k), 1.0)];
+                for c in 0..n {
+                    let a = r.a[(k, c)];
+                    if a != 0.0 {
+                        terms.push((layout.x(world, i, t, c), -a));
+                    }
+                }
+                for c in 0..m {
+                    let b = r.b[(k, c)];
+                    if b != 0.0 {
+                        terms.push((layout.u(world, i, t, c), -b));
+                    }
+                }
+                rows.eq(terms, 0.0, None);
+            }
+            for c in 0..m {
+                let u = layout.u(world, i, t, c);
+                if layout.with_objective {
+                    let s = layout.s(world, i, t, c);
+                    rows.le(vec![(u, 1.0), (s, -1.0)], 0.0, None);
+                    rows.le(vec![(u, -1.0), (s, -1.0)], 0.0, None);
+                    rows.le(vec![(s, 1.0)], r.u_max, None);
+                } else {
+                    rows.le(vec![(u, 1.0)], r.u_max, None);
+                    rows.le(vec![(u, -1.0)], r.u_max, None);
+                }
+            }
+        }
+        for t in 1..=layout.horizon {
+            for k in 0..n {
+                if r.position_index.contains(&k) {
+                    continue;
+                }
+                let x = layout.x(world, i, t, k);
+                rows.le(vec![(x, 1.0)], r.x_max, None);
+                rows.le(vec![(x, -1.0)], r.x_max, None);
+            }
+            // Positions stay in the workspace whatever the cells say; this keeps
+            // every LP bounded and prefix LPs meaningful.
+            let [xmin, xmax, ymin, ymax] = world.workspace;
+            let (px, py) = (layout.pos(world, i, t, 0), layout.pos(world, i, t, 1));
+            rows.le(vec![(px, 1.0)], xmax, None);
+            rows.le(vec![(px, -1.0)], -xmin, None);
+            rows.le(vec![(py, 1.0)], ymax, None);
+            rows.le(vec![(py, -1.0)], -ymin, None);
+        }
+    }
+}
+
+fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mut Rows) {
+    if guard.time() > layout.horizon {
+        return;
+    }
+    let included = |i: usize| layout.offset[i] != usize::MAX;
+    match *guard {
+        Guard::InCell { robot, t, cell } => {
+            if !included(robot) {
+                return;
+            }
+            let (px, py) = (layout.pos(world, robot, t, 0), layout.pos(world, robot, t, 1));
+            for h in &world.cells[cell].inner {
+                rows.le(vec![(px, h.normal[0]), (py, h.normal[1])], h.offset, Some(g));
+            }
+        }
+        Guard::LoopClosure { horizon, k } => {
+            for &i in &layout.robots {
+                for c in 0..world.robots[i].state_dim() {
+                    let terms = vec![
+                        (layout.x(world, i, horizon, c), 1.0),
+                        (layout.x(world, i, k - 1, c), -1.0),
+                    ];
+                    rows.eq(terms, 0.0, Some(g));
+                }
+            }
+        }
+        Guard::Separation {
+            a,
+            b,
+            t,
+            axis,
+            positive,
+        } => {
+            if !included(a) || !included(b) {
+                return;
+            }
+            // sign (p_a − p_b) ≥ ε  ⇔  −sign p_a + sign p_b ≤ −ε
+            let sign = if positive { 1.0 } else { -1.0 };
+            let terms = vec![
+                (layout.pos(world, a, t, axis), -sign),
+                (layout.pos(world, b, t, axis), sign),
+            ];
+            rows.le(terms, -world.epsilon, Some(g));
+        }
+    }
+}
+
+fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) -> LpOutcome {
+    let n = layout.n_vars;
+    let m = rows.eq.len() + rows.le.len();
+    let (mut ri, mut ci, mut vals, mut b, mut row_guard) = (vec![], vec![], vec![], vec![], vec![]);
+    for (r, (terms, rhs, guard)) in rows.eq.iter().chain(rows.le.iter()).enumerate() {
+        for &(c, v) in terms {
+            ri.push(r);
+            ci.push(c);
+            vals.push(v);
+        }
+        b.push(*rhs);
+        row_guard.push(*guard);
+    }
+    let a = CscMatrix::new_from_triplets(m, n, ri, ci, vals);
+    let p = CscMatrix::<f64>::zeros((n, n));
+    let mut q = vec![0.0; n];
+    if layout.with_objective {
+        for &i in &layout.robots {
+            for t in 0..layout.horizon {
+                for c in 0..world.robots[i].input_dim() {
+                    q[layout.s(world, i, t, c)] = 1.0;
+                }
+            }
+        }
+    }
+    let cones = [
+        SupportedConeT::ZeroConeT(rows.eq.len()),
+        SupportedConeT::NonnegativeConeT(rows.le.len()),
+    ];
+    // Settings are valid by construction (defaults with verbosity off), so
+    // `build` cannot fail.
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .presolve_enable(false)
+        .build()
+        .expect("default clarabel settings are valid");
+    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+        Ok(s) => s,
+        Err(e) => return LpOutcome::Failed(format!("clarabel setup: {e}")),
+    };
+    solver.solve();
+    let solution = &solver.solution;
+    match solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let x = &solution.x;
+            let mut traj = Trajectory {
+                states: vec![vec![]; world.robots.len()],
+                inputs: vec![vec![]; world.robots.len()],
+            };
+            for &i in &layout.robots {
+                let r = &world.robots[i];
+                traj.states[i] = (0..=layout.horizon)
+                    .map(|t| (0..r.state_dim()).map(|k| x[layout.x(world, i, t, k)]).collect())
+                    .collect();
+                traj.inputs[i] = (0..layout.horizon)
+                    .map(|t| (0..r.input_dim()).map(|k| x[layout.u(world, i, t, k)]).collect())
+                    .collect();
+            }
+            LpOutcome::Feasible(traj)
+        }
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            let mut weights = vec![0.0; n_guards];
+            for (r, g) in row_guard.iter().enumerate() {
+                if let Some(g) = *g {
+                    weights[g] = f64::max(weights[g], solution.z[r].abs());
+                }
+            }
+            LpOutcome::Infeasible { weights }
+        }
+        other => LpOutcome::Failed(format!("clarabel status {other:?}")),
+    }
+}
+
+/// Whether the guards in `set` (indices into `guards`) are infeasible together
+/// with the unguarded constraints, over the robots they involve and the steps
+/// they reach. This is how a certificate is confirmed on its own.
+pub fn set_is_infeasible(
+    world: &World,
+    guards: &[Guard],
+    set: &[usize],
+    stats: &mut ConvexStats,
+) -> bool {
+    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    let horizon = chosen.iter().map(Guard::time).max().unwrap_or(0);
+    let robots: Vec<usize> = (0..world.robots.len())
+        .filter(|&i| chosen.iter().any(|g| g.involves(i)))
+        .collect();
+    if robots.is_empty() {
+        return false;
+    }
+    !matches!(
+        solve(world, horizon, &robots, &chosen, false, stats),
+        LpOutcome::Feasible(_)
+    )
+}
+
+/// Whether the guards in `set` are infeasible for `robots` over steps 0..=`horizon`.
+fn infeasible_on(
+    world: &World,
+    guards: &[Guard],
+    set: &[usize],
+    robots: &[usize],
+    horizon: usize,
+    stats: &mut ConvexStats,
+) -> bool {
+    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    !matches!(
+        solve(world, horizon, robots, &chosen, false, stats),
+        LpOutcome::Feasible(_)
+    )
+}
+
+/// Given guards whose constraints are infeasible together, returns a small
+/// subset (indices into `guards`) that is still infeasible: an irreducible
+/// set, found by decomposition per robot, the shortest infeasible time
+/// prefix, the Farkas ray's support and a deletion filter.
+pub fn certificate(world: &World, guards: &[Guard], stats: &mut ConvexStats) -> Vec<usize> {
+    let n_robots = world.robots.len();
+    let horizon_of = |set: &[usize]| set.iter().map(|&g| guards[g].time()).max().unwrap_or(0);
+    // 1. Decomposition: one robot alone, with only its own guards. Infeasible
+    // for one robot means infeasible for the team.
+    let mut set: Vec<usize> = (0..guards.len()).collect();
+    let mut robots: Vec<usize> = (0..n_robots).collect();
+    if n_robots > 1 {
+        for i in 0..n_robots {
+            let own: Vec<usize> = set
+                .iter()
+                .copied()
+                .filter(|&g| !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i))
+                .collect();
+            if infeasible_on(world, guards, &own, &[i], horizon_of(&own), stats) {
+                set = own;
+                robots = vec![i];
+                break;
+            }
+        }
+    }
+    // 2. Shortest infeasible prefix, by bisection on the last step kept
+    // (infeasibility is monotone in it: a longer prefix only adds rows).
+    let prefix = |t: usize| -> Vec<usize> {
+        set.iter().copied().filter(|&g| guards[g].time() <= t).collect()
+    };
+    let (mut lo, mut hi) = (0usize, horizon_of(&set));
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        let p = prefix(mid);
+        if !p.is_empty() && infeasible_on(world, guards, &p, &robots, mid, stats) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    let mut set = prefix(hi);
+    // 3. Farkas support of the prefix problem, confirmed by a re-solve.
+    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    if let LpOutcome::Infeasible { weights } = solve(world, hi, &robots, &chosen, false, stats) {
+        let max = weights.iter().cloned().fold(0.0, f64::max);
+        if max > 0.0 {
+            for threshold in [1e-3, 1e-6] {
+                let support: Vec<usize> = set
+                    .iter()
+                    .zip(&weights)
+                    .filter(|(_, &w)| w >= threshold * max)
+                    .map(|(&g, _)| g)
+                    .collect();
+                if support.len() < set.len()
+                    && infeasible_on(world, guards, &support, &robots, horizon_of(&support), stats)
+                {
+                    set = support;
+                    break;
+                }
+            }
+        }
+    }
+    // 4. Deletion filter: drop each guard whose removal keeps the set
+    // infeasible, latest steps first (early constraints are usually the cause).
+    set.sort_by_key(|&g| std::cmp::Reverse(guards[g].time()));
+    let mut i = 0;
+    while i < set.len() && set.len() > 1 {
+        let mut trial = set.clone();
+        trial.remove(i);
+        if infeasible_on(world, guards, &trial, &robots, horizon_of(&trial), stats) {
+            set = trial;
+        } else {
+            i += 1;
+        }
+    }
+    set.sort_unstable();
+    set
+}

@@ -1,0 +1,579 @@
+//! The Boolean side of SMC (paper §IV-A and the Boolean half of §IV-B), in one
+//! incremental varisat instance that grows with the horizon.
+//!
+//! Step variables are shared by every horizon: π[i][t][j] (robot i in cell j
+//! at step t), exactly one cell per robot and step, Adj between steps, the
+//! region and count atoms, and the collision literals (IV.3) — only for pairs
+//! of cells closer than ε, since robots in cells ε apart cannot collide.
+//! What depends on the horizon L — the loop selectors l_k, InLoop, the LTL
+//! encoding of Biere et al. (linear, with eventualities) — is added once per L
+//! behind an activation literal that is assumed while solving at L. Blocking
+//! clauses from certificates stay valid at every later horizon: they speak of
+//! constraints whose meaning does not depend on L, and a longer horizon only
+//! adds constraints.
+//!
+//! The LTL part is in negation normal form with one-directional definitions
+//! ([[φ]]_t ⇒ its expansion), which is enough: the formula is asserted
+//! positively, and every literal can take its true semantic value.
+
+use crate::convex::Guard;
+use crate::ltl::{AreaRef, Atom, Cmp, Formula};
+use crate::world::World;
+use std::collections::HashMap;
+use varisat::{ExtendFormula, Lit, Solver};
+
+/// A formula in negation normal form, nodes hash-consed by index.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum Node {
+    True,
+    False,
+    Atom(usize, bool), // atom index, positive?
+    And(usize, usize),
+    Or(usize, usize),
+    Next(usize),
+    Until(usize, usize),
+    Release(usize, usize),
+}
+
+/// The formula, flattened in NNF; children come before parents.
+struct Nnf {
+    nodes: Vec<Node>,
+    index: HashMap<Node, usize>,
+    atoms: Vec<Atom>,
+    root: usize,
+}
+
+impl Nnf {
+    fn new(f: &Formula) -> Nnf {
+        let mut nnf = Nnf {
+            nodes: vec![],
+            index: HashMap::new(),
+            atoms: vec![],
+            root: 0,
+        };
+        nnf.root = nnf.build(f, true);
+        nnf
+    }
+    fn add(&mut self, node: Node) -> usize {
+        if let Some(&i) = self.index.get(&node) {
+            return i;
+        }
+        self.nodes.push(node.clone());
+        self.index.insert(node, self.nodes.len() - 1);
+        self.nodes.len() - 1
+    }
+    fn build(&mut self, f: &Formula, positive: bool) -> usize {
+        let node = match (f, positive) {
+            (Formula::True, true) | (Formula::False, false) => Node::True,
+            (Formula::False, true) | (Formula::True, false) => Node::False,
+            (Formula::Atom(a), p) => {
+                let idx = match self.atoms.iter().position(|x| x == a) {
+                    Some(i) => i,
+                    None => {
+                        self.atoms.push(a.clone());
+                        self.atoms.len() - 1
+                    }
+                };
+                Node::Atom(idx, p)
+            }
+            (Formula::Not(g), p) => return self.build(g, !p),
+            (Formula::And(a, b), true) | (Formula::Or(a, b), false) => {
+                Node::And(self.build(a, positive), self.build(b, positive))
+            }
+            (Formula::Or(a, b), true) | (Formula::And(a, b), false) => {
+                Node::Or(self.build(a, positive), self.build(b, positive))
+            }
+            (Formula::Next(a), p) => Node::Next(self.build(a, p)),
+            (Formula::Until(a, b), true) | (Formula::Release(a, b), false) => {
+                Node::Until(self.build(a, positive), self.build(b, positive))
+            }
+            (Formula::Release(a, b), true) | (Formula::Until(a, b), false) => {
+                Node::Release(self.build(a, positive), self.build(b, positive))
+            }
+        };
+        self.add(node)
+    }
+}
+
+/// Size of the Boolean side, for the statistics.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EncodingSize {
+    /// Boolean variables created.
+    pub variables: usize,
+    /// Clauses added (including blocking clauses).
+    pub clauses: usize,
+}
+
+/// The per-horizon part: activation literal and loop selectors.
+struct HorizonPart {
+    active: Lit,
+    /// `loops[k]` for k in 1..=L (index 0 unused): the loop starts at k, x_L = x_{k−1}.
+    loops: Vec<Option<Lit>>,
+}
+
+/// The growing SAT instance and the meaning of its guard literals.
+pub struct Encoding<'w> {
+    world: &'w World,
+    solver: Solver<'static>,
+    nnf: Nnf,
+    true_lit: Lit,
+    /// `pi[i][t][j]`.
+    pi: Vec<Vec<Vec<Lit>>>,
+    /// `atom_lits[t][a]`: atom a of the formula at step t.
+    atom_lits: Vec<Vec<Lit>>,
+    /// Collision literals per (a, b, t): [x+, x−, y+, y−].
+    separation: HashMap<(usize, usize, usize), [Lit; 4]>,
+    /// Pairs of cells closer than ε (by id), including (j, j).
+    close_cells: Vec<(usize, usize)>,
+    horizons: HashMap<usize, HorizonPart>,
+    guard_of: HashMap<Lit, Guard>,
+    size: EncodingSize,
+}
+
+impl<'w> Encoding<'w> {
+    /// Starts an instance with step 0: every robot in its start cell.
+    pub fn new(world: &'w World) -> Encoding<'w> {
+        let mut close_cells = vec![];
+        for (j, cj) in world.cells.iter().enumerate() {
+            for (k, ck) in world.cells.iter().enumerate() {
+                if cj.polygon.distance_inf(&ck.polygon) < world.epsilon {
+                    close_cells.push((j, k));
+                }
+            }
+        }
+        let mut enc = Encoding {
+            world,
+            solver: Solver::new(),
+            nnf: Nnf::new(&world.formula),
+            true_lit: Lit::from_index(0, true),
+            pi: vec![vec![]; world.robots.len()],
+            atom_lits: vec![],
+            separation: HashMap::new(),
+            close_cells,
+            horizons: HashMap::new(),
+            guard_of: HashMap::new(),
+            size: EncodingSize::default(),
+        };
+        enc.true_lit = enc.new_lit();
+        enc.clause(&[enc.true_lit]);
+        enc.add_step();
+        for i in 0..world.robots.len() {
+            let start = world.start_cell(i);
+            let lit = enc.pi[i][0][start];
+            enc.clause(&[lit]);
+        }
+        enc
+    }
+
+    fn new_lit(&mut self) -> Lit {
+        self.size.variables += 1;
+        self.solver.new_lit()
+    }
+
+    fn clause(&mut self, lits: &[Lit]) {
+        self.size.clauses += 1;
+        self.solver.add_clause(lits);
+    }
+
+    /// Number of steps built so far (steps 0..steps).
+    fn steps(&self) -> usize {
+        self.atom_lits.len()
+    }
+
+    /// Adds step t = steps(): cell literals, exactly-one, Adj from t−1, atoms, collisions.
+    fn add_step(&mut self) {
+        let world = self.world;
+        let t = self.steps();
+        let n_cells = world.cells.len();
+        for i in 0..world.robots.len() {
+            let lits: Vec<Lit> = (0..n_cells).map(|_| self.new_lit()).collect();
+            self.clause(&lits);
+            for a in 0..n_cells {
+                for b in a + 1..n_cells {
+                    self.clause(&[!lits[a], !lits[b]]);
+                }
+            }
+            if t > 0 {
+                for (j, cell) in world.cells.iter().enumerate() {
+                    let mut c = vec![!self.pi[i][t - 1][j]];
+                    c.extend(cell.neighbours.iter().map(|&k| lits[k]));
+                    self.clause(&c);
+                }
+                for (j, &lit) in lits.iter().enumerate() {
+                    self.guard_of.insert(lit, Guard::InCell { robot: i, t, cell: j });
+                }
+            }
+            self.pi[i].push(lits);
+        }
+        let atoms: Vec<Atom> = self.nnf.atoms.clone();
+        let lits: Vec<Lit> = atoms.iter().map(|a| self.atom_literal(a, t)).collect();
+        self.atom_lits.push(lits);
+        if t > 0 {
+            self.add_collisions(t);
+        }
+    }
+
+    /// A literal equivalent to "robot i is in area" at step t.
+    fn in_area(&mut self, i: usize, area: AreaRef, t: usize) -> Lit {
+        let AreaRef::Region(r) = area else {
+            return !self.true_lit; // obstacles are outside the cell graph
+        };
+        let cells: Vec<Lit> = (0..self.world.cells.len())
+            .filter(|&j| self.world.cells[j].labels.contains(&r))
+            .map(|j| self.pi[i][t][j])
+            .collect();
+        self.or_equiv(&cells)
+    }
+
+    /// A fresh literal o with o ⇔ OR(lits).
+    fn or_equiv(&mut self, lits: &[Lit]) -> Lit {
+        match lits {
+            [] => !self.true_lit,
+            [one] => *one,
+            _ => {
+                let o = self.new_lit();
+                let mut c = vec![!o];
+                c.extend_from_slice(lits);
+                self.clause(&c);
+                for &l in lits {
+                    self.clause(&[!l, o]);
+                }
+                o
+            }
+        }
+    }
+
+    /// A fresh literal o with o ⇔ AND(lits).
+    fn and_equiv(&mut self, lits: &[Lit]) -> Lit {
+        let negated: Vec<Lit> = lits.iter().map(|&l| !l).collect();
+        !self.or_equiv(&negated)
+    }
+
+    fn atom_literal(&mut self, atom: &Atom, t: usize) -> Lit {
+        match atom {
+            Atom::In { robot, area } => self.in_area(*robot, *area, t),
+            Atom::Count {
+                robots,
+                area,
+                cmp,
+                bound,
+            } => {
+                let xs: Vec<Lit> = robots.iter().map(|&i| self.in_area(i, *area, t)).collect();
+                let at_least = self.sequential_counter(&xs);
+                // at_least[m] ⇔ count ≥ m, for m = 0..=n+1.
+                let ge = |m: usize| at_least[m.min(xs.len() + 1)];
+                let k = *bound;
+                match cmp {
+                    Cmp::Ge => ge(k),
+                    Cmp::Gt => ge(k + 1),
+                    Cmp::Le => !ge(k + 1),
+                    Cmp::Lt => {
+                        if k == 0 {
+                            !self.true_lit
+                        } else {
+                            !ge(k)
+                        }
+                    }
+                    Cmp::Eq => {
+                        let (a, b) = (ge(k), !ge(k + 1));
+                        self.and_equiv(&[a, b])
+                    }
+                    Cmp::Ne => {
+                        let (a, b) = (ge(k), !ge(k + 1));
+                        !self.and_equiv(&[a, b])
+                    }
+                }
+            }
+        }
+    }
+
+    /// Sequential counter (Sinz), both directions: returns o[0..=n+1] with
+    /// o[m] ⇔ at least m of `xs` are true.
+    fn sequential_counter(&mut self, xs: &[Lit]) -> Vec<Lit> {
+        let n = xs.len();
+        let (t, f) = (self.true_lit, !self.true_lit);
+        // prev[m] for m in 0..=n+1: at least m among the first i inputs.
+        let mut prev: Vec<Lit> = (0..=n + 1).map(|m| if m == 0 { t } else { f }).collect();
+        for (i, &x) in xs.iter().enumerate() {
+            let mut next = vec![t];
+            for m in 1..=n + 1 {
+                if m > i + 1 {
+                    next.push(f);
+                    continue;
+                }
+                // s ⇔ prev[m] ∨ (x ∧ prev[m−1])
+                let both = self.and_equiv(&[x, prev[m - 1]]);
+                let s = self.or_equiv(&[prev[m], both]);
+                next.push(s);
+            }
+            prev = next;
+        }
+        prev
+    }
+
+    /// Collision literals at step t for every pair of robots (IV.3), required
+    /// only when their cells are closer than ε.
+    fn add_collisions(&mut self, t: usize) {
+        let n = self.world.robots.len();
+        let pairs = self.close_cells.clone();
+        for a in 0..n {
+            for b in a + 1..n {
+                let lits = [self.new_lit(), self.new_lit(), self.new_lit(), self.new_lit()];
+                for (k, &lit) in lits.iter().enumerate() {
+                    let guard = Guard::Separation {
+                        a,
+                        b,
+                        t,
+                        axis: k / 2,
+                        positive: k % 2 == 0,
+                    };
+                    self.guard_of.insert(lit, guard);
+                }
+                for &(j, k) in &pairs {
+                    let mut c = vec![!self.pi[a][t][j], !self.pi[b][t][k]];
+                    c.extend_from_slice(&lits);
+                    self.clause(&c);
+                }
+                self.separation.insert((a, b, t), lits);
+            }
+        }
+    }
+
+    /// Adds the horizon-L part (loop selectors and the LTL encoding) behind a
+    /// fresh activation literal. Steps up to L are built first.
+    pub fn add_horizon(&mut self, horizon: usize) {
+        while self.steps() <= horizon {
+            self.add_step();
+        }
+        if self.horizons.contains_key(&horizon) {
+            return;
+        }
+        let act = self.new_lit();
+        let off = !act;
+        let l = horizon;
+        // Loop selectors and InLoop, exactly as in Biere et al.
+        let mut loops = vec![None];
+        let mut in_loop = vec![!self.true_lit];
+        for k in 1..=l {
+            let lk = self.new_lit();
+            let il = self.new_lit();
+            let prev = in_loop[k - 1];
+            // InLoop_k ⇔ InLoop_{k−1} ∨ l_k, and at most one loop.
+            self.clause(&[off, !il, prev, lk]);
+            self.clause(&[off, !prev, il]);
+            self.clause(&[off, !lk, il]);
+            self.clause(&[off, !prev, !lk]);
+            // l_k ⇒ λ_L = λ_{k−1} for every robot (the discrete state repeats).
+            for i in 0..self.world.robots.len() {
+                for j in 0..self.world.cells.len() {
+                    let (at_l, before) = (self.pi[i][l][j], self.pi[i][k - 1][j]);
+                    self.clause(&[off, !lk, !at_l, before]);
+                    self.clause(&[off, !lk, at_l, !before]);
+                }
+            }
+            self.guard_of.insert(lk, Guard::LoopClosure { horizon: l, k });
+            loops.push(Some(lk));
+            in_loop.push(il);
+        }
+        let loop_exists = in_loop[l];
+        // [[φ]]_t for t in 0..=L+1 (L+1 stands for the loop successor).
+        let n_nodes = self.nnf.nodes.len();
+        let mut v: Vec<Vec<Lit>> = vec![vec![]; n_nodes];
+        for node in 0..n_nodes {
+            let lits: Vec<Lit> = match self.nnf.nodes[node] {
+                Node::True => vec![self.true_lit; l + 1],
+                Node::False => vec![!self.true_lit; l + 1],
+                Node::Atom(a, p) => (0..=l)
+                    .map(|t| {
+                        let lit = self.atom_lits[t][a];
+                        if p {
+                            lit
+                        } else {
+                            !lit
+                        }
+                    })
+                    .collect(),
+                _ => (0..=l).map(|_| self.new_lit()).collect(),
+            };
+            v[node] = lits;
+            // The successor copy: true only with a loop, and then it implies
+            // the value at the loop start.
+            let succ = self.new_lit();
+            self.clause(&[off, !succ, loop_exists]);
+            for k in 1..=l {
+                let lk = loops[k].expect("loop literal exists for 1..=L");
+                self.clause(&[off, !lk, !succ, v[node][k]]);
+            }
+            v[node].push(succ);
+        }
+        for node in 0..n_nodes {
+            let me = v[node].clone();
+            match self.nnf.nodes[node].clone() {
+                Node::True | Node::False | Node::Atom(..) => {}
+                Node::And(a, b) => {
+                    for t in 0..=l {
+                        self.clause(&[off, !me[t], v[a][t]]);
+                        self.clause(&[off, !me[t], v[b][t]]);
+                    }
+                }
+                Node::Or(a, b) => {
+                    for t in 0..=l {
+                        self.clause(&[off, !me[t], v[a][t], v[b][t]]);
+                    }
+                }
+                Node::Next(a) => {
+                    for t in 0..=l {
+                        self.clause(&[off, !me[t], v[a][t + 1]]);
+                    }
+                }
+                Node::Until(a, b) => {
+                    // [[aUb]]_t ⇒ [[b]]_t ∨ ([[a]]_t ∧ [[aUb]]_{t+1})
+                    for t in 0..=l {
+                        self.clause(&[off, !me[t], v[b][t], v[a][t]]);
+                        self.clause(&[off, !me[t], v[b][t], me[t + 1]]);
+                    }
+                    // Eventuality: claimed at the loop successor ⇒ b somewhere in the loop.
+                    let mut ev = !self.true_lit; // ⟨⟨F b⟩⟩_0
+                    for t in 1..=l {
+                        let here = self.new_lit();
+                        self.clause(&[off, !here, in_loop[t]]);
+                        self.clause(&[off, !here, v[b][t]]);
+                        let next = self.new_lit();
+                        self.clause(&[off, !next, ev, here]);
+                        ev = next;
+                    }
+                    self.clause(&[off, !me[l + 1], ev]);
+                }
+                Node::Release(a, b) => {
+                    // [[aRb]]_t ⇒ [[b]]_t ∧ ([[a]]_t ∨ [[aRb]]_{t+1})
+                    for t in 0..=l {
+                        self.clause(&[off, !me[t], v[b][t]]);
+                        self.clause(&[off, !me[t], v[a][t], me[t + 1]]);
+                    }
+                }
+            }
+        }
+        let root = v[self.nnf.root][0];
+        self.clause(&[off, root]);
+        self.horizons.insert(horizon, HorizonPart { active: act, loops });
+    }
+
+    /// Solves at horizon L (which must have been added). `Ok(Some(guards))`
+    /// gives the guard literals true in the model, with their meaning.
+    pub fn solve(&mut self, horizon: usize) -> Result<Option<Vec<(Lit, Guard)>>, String> {
+        let part = &self.horizons[&horizon];
+        let active = part.active;
+        self.solver.assume(&[active]);
+        let sat = self.solver.solve().map_err(|e| format!("varisat: {e}"))?;
+        if !sat {
+            return Ok(None);
+        }
+        // A satisfiable answer always has a model.
+        let model = self.solver.model().ok_or("varisat returned no model")?;
+        let mut truth = vec![false; model.len()];
+        for lit in &model {
+            truth[lit.index()] = lit.is_positive();
+        }
+        let is_true = |lit: Lit| truth[lit.index()] == lit.is_positive();
+        let mut guards = vec![];
+        for i in 0..self.world.robots.len() {
+            for t in 1..=horizon {
+                for &lit in &self.pi[i][t] {
+                    if is_true(lit) {
+                        guards.push((lit, self.guard_of[&lit]));
+                    }
+                }
+            }
+        }
+        for t in 1..=horizon {
+            for a in 0..self.world.robots.len() {
+                for b in a + 1..self.world.robots.len() {
+                    for &lit in &self.separation[&(a, b, t)] {
+                        if is_true(lit) {
+                            guards.push((lit, self.guard_of[&lit]));
+                        }
+                    }
+                }
+            }
+        }
+        for lit in part_loops(&self.horizons[&horizon]) {
+            if is_true(lit) {
+                guards.push((lit, self.guard_of[&lit]));
+            }
+        }
+        Ok(Some(guards))
+    }
+
+    /// The cell of every robot at every step 0..=L in the last model.
+    pub fn cells_in_model(&self, guards: &[(Lit, Guard)], horizon: usize) -> Vec<Vec<usize>> {
+        let mut cells: Vec<Vec<usize>> = (0..self.world.robots.len())
+            .map(|i| {
+                let mut v = vec![usize::MAX; horizon + 1];
+                v[0] = self.world.start_cell(i);
+                v
+            })
+            .collect();
+        for (_, g) in guards {
+            if let Guard::InCell { robot, t, cell } = *g {
+                cells[robot][t] = cell;
+            }
+        }
+        cells
+    }
+
+    /// Whether the Boolean part at horizon L (= `cells[i].len() − 1`) accepts
+    /// exactly this region lasso: robot i in cell `cells[i][t]` at step t and
+    /// the loop starting at `loop_start` (or no loop). This is the encoding
+    /// restricted to one lasso, which tests compare with direct semantics.
+    pub fn accepts_lasso(
+        &mut self,
+        cells: &[Vec<usize>],
+        loop_start: Option<usize>,
+    ) -> Result<bool, String> {
+        let horizon = cells.first().map_or(0, |c| c.len().saturating_sub(1));
+        if horizon == 0 || cells.len() != self.world.robots.len() {
+            return Err("a lasso needs one cell sequence of length ≥ 2 per robot".into());
+        }
+        self.add_horizon(horizon);
+        let part = &self.horizons[&horizon];
+        let mut assumptions = vec![part.active];
+        for (k, lit) in part.loops.iter().enumerate() {
+            if let Some(lit) = lit {
+                assumptions.push(if Some(k) == loop_start { *lit } else { !*lit });
+            }
+        }
+        for (i, seq) in cells.iter().enumerate() {
+            for (t, &c) in seq.iter().enumerate() {
+                assumptions.push(self.pi[i][t][c]);
+            }
+        }
+        self.solver.assume(&assumptions);
+        let sat = self.solver.solve().map_err(|e| format!("varisat: {e}"))?;
+        Ok(sat)
+    }
+
+    /// Adds a blocking clause: not all of these guard literals together.
+    pub fn block(&mut self, lits: &[Lit]) {
+        let clause: Vec<Lit> = lits.iter().map(|&l| !l).collect();
+        self.clause(&clause);
+    }
+
+    /// The literal meaning "robot i is in cell j at step t", if step t exists.
+    pub fn cell_literal(&self, i: usize, t: usize, j: usize) -> Option<Lit> {
+        self.pi.get(i)?.get(t).map(|cells| cells[j])
+    }
+
+    /// The world this instance encodes.
+    pub fn world(&self) -> &'w World {
+        self.world
+    }
+
+    /// Current size of the instance.
+    pub fn size(&self) -> EncodingSize {
+        self.size
+    }
+}
+
+fn part_loops(part: &HorizonPart) -> impl Iterator<Item = Lit> + '_ {
+    part.loops.iter().flatten().copied()
+}

@@ -1,0 +1,102 @@
+//! Missions: LTL formulas over the paper's grammar (§II-D) on region atoms and
+//! pseudo-Boolean counts, their parser, and their direct semantics on lassos.
+//!
+//! [`semantics`] is deliberately independent of the SAT encoding in
+//! [`crate::encode`]: it is the referee that plans are re-checked against.
+
+mod display;
+mod lex;
+pub mod parse;
+pub mod semantics;
+
+pub use parse::{parse, LtlError, Vocabulary};
+pub use semantics::holds_on_lasso;
+
+/// What an atom speaks about: a labelled region or an obstacle (index into the
+/// world's lists). Obstacle atoms are always false: obstacles are outside the
+/// cell graph (paper §IV-A).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum AreaRef {
+    /// Index into `World::regions`.
+    Region(usize),
+    /// Index into `World::obstacles`.
+    Obstacle(usize),
+}
+
+/// Comparison of a count against its bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Cmp {
+    /// `>=`
+    Ge,
+    /// `<=`
+    Le,
+    /// `==`
+    Eq,
+    /// `>`
+    Gt,
+    /// `<`
+    Lt,
+    /// `!=`
+    Ne,
+}
+
+impl Cmp {
+    /// Whether `count cmp bound` holds.
+    pub fn holds(self, count: usize, bound: usize) -> bool {
+        match self {
+            Cmp::Ge => count >= bound,
+            Cmp::Le => count <= bound,
+            Cmp::Eq => count == bound,
+            Cmp::Gt => count > bound,
+            Cmp::Lt => count < bound,
+            Cmp::Ne => count != bound,
+        }
+    }
+}
+
+/// An atomic proposition σ(π) (paper §II-D).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Atom {
+    /// `r in area`: robot (index into `World::robots`) is in the area.
+    In {
+        /// Robot index.
+        robot: usize,
+        /// The area.
+        area: AreaRef,
+    },
+    /// `count(r1, r2 in area) >= k`: how many of the robots are in the area, compared with a bound.
+    Count {
+        /// Robot indices, sorted, without duplicates.
+        robots: Vec<usize>,
+        /// The area.
+        area: AreaRef,
+        /// The comparison.
+        cmp: Cmp,
+        /// The bound k.
+        bound: usize,
+    },
+}
+
+/// An LTL formula. Derived operators (`->`, `<->`, `F`, `G`) are expanded by
+/// the parser into this core: F φ = true U φ, G φ = false R φ.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Formula {
+    /// `true`
+    True,
+    /// `false`
+    False,
+    /// An atomic proposition.
+    Atom(Atom),
+    /// `! φ`
+    Not(Box<Formula>),
+    /// `φ & ψ`
+    And(Box<Formula>, Box<Formula>),
+    /// `φ | ψ`
+    Or(Box<Formula>, Box<Formula>),
+    /// `X φ`
+    Next(Box<Formula>),
+    /// `φ U ψ`
+    Until(Box<Formula>, Box<Formula>),
+    /// `φ R ψ`
+    Release(Box<Formula>, Box<Formula>),
+}

@@ -1,0 +1,350 @@
+//! SMC.Solve and the horizon search (paper Algorithm 1).
+//!
+//! For each horizon L the SAT solver proposes a region plan; the convex
+//! program of its true guard literals is solved; if it is infeasible, a
+//! certificate ([`crate::convex::certificate`]) becomes a blocking clause and
+//! the SAT solver is asked again, keeping what it learnt. UNSAT at L moves on
+//! to L+1 in the same incremental instance ([`crate::encode`]).
+//!
+//! Before a step's literals are used, each robot's earliest arrival in each
+//! cell is tested alone (one small LP per cell and step until it is reached):
+//! every "robot i cannot be in cell j at step t" found this way is a sound
+//! one-literal certificate, learnt up front instead of one SMC iteration each.
+
+use crate::convex::{self, ConvexStats, Guard, LpOutcome};
+use crate::encode::Encoding;
+use crate::plan::{verify, Plan, RobotPlan};
+use crate::world::World;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// How to run the planner; `None` fields take the world's `[planner]` values.
+#[derive(Debug, Clone, Default)]
+pub struct PlanOptions {
+    /// Wall-clock budget; the search answers `unknown` when it runs out.
+    pub timeout: Option<Duration>,
+    /// Largest horizon tried.
+    pub max_horizon: Option<usize>,
+    /// Set from elsewhere (Ctrl-C) to stop the search with `unknown`.
+    pub interrupt: Option<Arc<AtomicBool>>,
+    /// Skip the earliest-arrival cuts (for measuring what they buy).
+    pub no_reachability_cuts: bool,
+}
+
+/// What the search found.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    /// A plan, already re-checked.
+    Sat(Plan),
+    /// No plan up to the horizon limit.
+    Unsat,
+    /// The search stopped before an answer.
+    Unknown {
+        /// Why: timeout, interrupt, or numerical trouble.
+        reason: String,
+    },
+}
+
+/// Effort and size figures of one search.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct Stats {
+    /// The last horizon tried (the plan's L when sat).
+    pub horizon: usize,
+    /// SMC iterations: SAT proposals checked by a convex program.
+    pub iterations: usize,
+    /// Blocking clauses learnt from certificates.
+    pub certificates: usize,
+    /// Mean certificate size as a fraction of the true guard literals of its proposal.
+    pub mean_certificate_fraction: f64,
+    /// Mean number of guard literals in a certificate.
+    pub mean_certificate_size: f64,
+    /// One-literal cuts from the earliest-arrival tests.
+    pub reachability_cuts: usize,
+    /// Seconds in the SAT solver.
+    pub sat_seconds: f64,
+    /// Seconds in convex programs (proposals, certificates and cuts).
+    pub convex_seconds: f64,
+    /// Seconds of the final convex program alone.
+    pub final_lp_seconds: f64,
+    /// Total wall-clock seconds.
+    pub total_seconds: f64,
+    /// Number of LP solves.
+    pub lp_solves: usize,
+    /// Boolean variables in the SAT instance at the end.
+    pub boolean_variables: usize,
+    /// Clauses in the SAT instance at the end.
+    pub clauses: usize,
+    /// Real variables of the final convex program (states, inputs, |u| bounds).
+    pub real_variables: usize,
+}
+
+/// The answer of [`plan`] with its statistics.
+#[derive(Debug, Clone)]
+pub struct Solved {
+    /// Sat, unsat or unknown.
+    pub outcome: Outcome,
+    /// Effort figures.
+    pub stats: Stats,
+}
+
+/// Why planning itself failed (as opposed to finding no plan).
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum PlanError {
+    /// The solver produced a plan that failed the independent re-check, or a solver broke: a bug.
+    #[error("internal error: {0}")]
+    Internal(String),
+    /// `expect_sat` on an outcome that is not sat.
+    #[error("no plan: {0}")]
+    NoPlan(String),
+}
+
+impl Solved {
+    /// The plan, or an error saying why there is none.
+    pub fn expect_sat(self) -> Result<Plan, PlanError> {
+        match self.outcome {
+            Outcome::Sat(plan) => Ok(plan),
+            Outcome::Unsat => Err(PlanError::NoPlan(format!(
+                "unsat: no plan up to horizon {}",
+                self.stats.horizon
+            ))),
+            Outcome::Unknown { reason } => Err(PlanError::NoPlan(format!("unknown: {reason}"))),
+        }
+    }
+}
+
+/// Finds a plan for `world` by SMC (Algorithm 1), re-checks it, and returns it
+/// with statistics; or says there is none up to the horizon limit.
+pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
+    let start = Instant::now();
+    let timeout = options
+        .timeout
+        .unwrap_or_else(|| Duration::from_secs_f64(world.planner.timeout_s));
+    let max_horizon = options.max_horizon.unwrap_or(world.planner.max_horizon);
+    let mut stats = Stats::default();
+    let mut convex_stats = ConvexStats::default();
+    let mut sat_time = Duration::ZERO;
+    let mut fraction_sum = 0.0;
+    let mut size_sum = 0usize;
+    let mut enc = Encoding::new(world);
+    let mut cuts = ReachabilityCuts::new(world, !options.no_reachability_cuts);
+    // Whether a proposal was blocked without a confirmed certificate; then
+    // "unsat" is not a proof and is reported as unknown.
+    let mut incomplete = false;
+
+    let stopped = |stats: &Stats| -> Option<String> {
+        if options.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) {
+            return Some(format!("interrupted at horizon {}", stats.horizon));
+        }
+        if start.elapsed() > timeout {
+            return Some(format!(
+                "time budget of {:.1} s ran out at horizon {}",
+                timeout.as_secs_f64(),
+                stats.horizon
+            ));
+        }
+        None
+    };
+
+    let mut outcome = Outcome::Unsat;
+    'horizons: for l in 1..=max_horizon {
+        stats.horizon = l;
+        enc.add_horizon(l);
+        cuts.extend_to(l, &mut enc, &mut convex_stats, &mut stats);
+        loop {
+            if let Some(reason) = stopped(&stats) {
+                outcome = Outcome::Unknown { reason };
+                break 'horizons;
+            }
+            let t0 = Instant::now();
+            let proposal = enc.solve(l).map_err(PlanError::Internal)?;
+            sat_time += t0.elapsed();
+            let Some(guard_lits) = proposal else {
+                continue 'horizons;
+            };
+            stats.iterations += 1;
+            let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
+            let robots: Vec<usize> = (0..world.robots.len()).collect();
+            match convex::solve(world, l, &robots, &guards, true, &mut convex_stats) {
+                LpOutcome::Feasible(traj) => {
+                    let cells = enc.cells_in_model(&guard_lits, l);
+                    let loop_start = guards.iter().find_map(|g| match *g {
+                        Guard::LoopClosure { k, .. } => Some(k),
+                        _ => None,
+                    });
+                    let plan = build_plan(world, l, loop_start, traj, cells);
+                    if let Err(problems) = verify(world, &plan) {
+                        return Err(PlanError::Internal(format!(
+                            "the plan at horizon {l} failed the independent re-check: {}",
+                            problems.join("; ")
+                        )));
+                    }
+                    stats.real_variables = real_variables(world, l);
+                    outcome = Outcome::Sat(plan);
+                    break 'horizons;
+                }
+                LpOutcome::Infeasible { .. } | LpOutcome::Failed(_) => {
+                    let cert = convex::certificate(world, &guards, &mut convex_stats);
+                    if !convex::set_is_infeasible(world, &guards, &cert, &mut convex_stats) {
+                        // Numerical trouble: block the whole proposal, and stop
+                        // claiming completeness.
+                        incomplete = true;
+                        let lits: Vec<_> = guard_lits.iter().map(|&(lit, _)| lit).collect();
+                        enc.block(&lits);
+                    } else {
+                        let lits: Vec<_> = cert.iter().map(|&g| guard_lits[g].0).collect();
+                        enc.block(&lits);
+                    }
+                    stats.certificates += 1;
+                    size_sum += cert.len();
+                    fraction_sum += cert.len() as f64 / guards.len().max(1) as f64;
+                }
+            }
+        }
+    }
+    if matches!(outcome, Outcome::Unsat) && incomplete {
+        outcome = Outcome::Unknown {
+            reason: "numerical trouble in the convex solver: some proposals were blocked without a confirmed certificate"
+                .into(),
+        };
+    }
+    if stats.certificates > 0 {
+        stats.mean_certificate_fraction = fraction_sum / stats.certificates as f64;
+        stats.mean_certificate_size = size_sum as f64 / stats.certificates as f64;
+    }
+    let size = enc.size();
+    stats.boolean_variables = size.variables;
+    stats.clauses = size.clauses;
+    stats.sat_seconds = sat_time.as_secs_f64();
+    stats.convex_seconds = convex_stats.time.as_secs_f64();
+    stats.final_lp_seconds = convex_stats.final_lp_time.as_secs_f64();
+    stats.lp_solves = convex_stats.solves;
+    stats.total_seconds = start.elapsed().as_secs_f64();
+    Ok(Solved { outcome, stats })
+}
+
+fn real_variables(world: &World, l: usize) -> usize {
+    world
+        .robots
+        .iter()
+        .map(|r| (l + 1) * r.state_dim() + 2 * l * r.input_dim())
+        .sum()
+}
+
+fn build_plan(
+    world: &World,
+    horizon: usize,
+    loop_start: Option<usize>,
+    traj: convex::Trajectory,
+    cells: Vec<Vec<usize>>,
+) -> Plan {
+    let robots = world
+        .robots
+        .iter()
+        .enumerate()
+        .map(|(i, robot)| {
+            let states = traj.states[i].clone();
+            let positions: Vec<[f64; 2]> = states.iter().map(|x| robot.position(x)).collect();
+            let labels = cells[i]
+                .iter()
+                .map(|&c| {
+                    world.cells[c]
+                        .labels
+                        .iter()
+                        .map(|&r| world.regions[r].name.clone())
+                        .collect()
+                })
+                .collect();
+            RobotPlan {
+                name: robot.name.clone(),
+                states,
+                inputs: traj.inputs[i].clone(),
+                positions,
+                cells: cells[i].clone(),
+                labels,
+            }
+        })
+        .collect();
+    Plan {
+        horizon,
+        loop_start,
+        dt: world.robots.first().map_or(0.0, |r| r.dt),
+        robots,
+    }
+}
+
+/// Earliest-arrival cuts: for each robot and cell, the steps at which the
+/// robot alone cannot be in the cell, found one LP at a time until it can.
+struct ReachabilityCuts {
+    enabled: bool,
+    /// `reached[i][j]`: robot i was found able to be in cell j at some step.
+    reached: Vec<Vec<bool>>,
+    /// Cell-graph distance from each robot's start cell.
+    hops: Vec<Vec<usize>>,
+    /// Steps already examined.
+    done: usize,
+}
+
+impl ReachabilityCuts {
+    fn new(world: &World, enabled: bool) -> Self {
+        let n_cells = world.cells.len();
+        let hops = (0..world.robots.len())
+            .map(|i| {
+                let mut d = vec![usize::MAX; n_cells];
+                let s = world.start_cell(i);
+                d[s] = 0;
+                let mut queue = std::collections::VecDeque::from([s]);
+                while let Some(c) = queue.pop_front() {
+                    for &n in &world.cells[c].neighbours {
+                        if d[n] == usize::MAX {
+                            d[n] = d[c] + 1;
+                            queue.push_back(n);
+                        }
+                    }
+                }
+                d
+            })
+            .collect();
+        let mut reached = vec![vec![false; n_cells]; world.robots.len()];
+        for (i, r) in reached.iter_mut().enumerate() {
+            r[world.start_cell(i)] = true;
+        }
+        ReachabilityCuts {
+            enabled,
+            reached,
+            hops,
+            done: 0,
+        }
+    }
+
+    fn extend_to(&mut self, l: usize, enc: &mut Encoding, convex: &mut ConvexStats, stats: &mut Stats) {
+        if !self.enabled {
+            return;
+        }
+        let world = enc.world();
+        while self.done < l {
+            let t = self.done + 1;
+            for i in 0..world.robots.len() {
+                for j in 0..world.cells.len() {
+                    // Cells too far in the graph are excluded by Adj already.
+                    if self.reached[i][j] || self.hops[i][j] > t {
+                        continue;
+                    }
+                    let guard = [Guard::InCell { robot: i, t, cell: j }];
+                    match convex::solve(world, t, &[i], &guard, false, convex) {
+                        LpOutcome::Feasible(_) => self.reached[i][j] = true,
+                        LpOutcome::Infeasible { .. } => {
+                            if let Some(lit) = enc.cell_literal(i, t, j) {
+                                enc.block(&[lit]);
+                                stats.reachability_cuts += 1;
+                            }
+                        }
+                        // No confirmed answer: learn nothing.
+                        LpOutcome::Failed(_) => {}
+                    }
+                }
+            }
+            self.done = t;
+        }
+    }
+}

@@ -1,0 +1,199 @@
+//! The convex cell decomposition of the free space (the paper's W̄, §II-B)
+//! and its adjacency relation Adj.
+//!
+//! [`decompose`] partitions the workspace minus the obstacle interiors into
+//! convex cells, each entirely inside or entirely outside every region, so
+//! that a cell's labels are a property of the cell and "robot in cell j" is a
+//! convex constraint. The method is exact and simple rather than minimal:
+//!
+//! 1. start from the workspace rectangle;
+//! 2. for each obstacle, cut every cell it straddles into the part inside
+//!    and convex pieces outside (clipping successively by the obstacle's edge
+//!    lines), and drop the parts inside;
+//! 3. the same for each region, keeping every piece;
+//! 4. label each cell with the regions containing its centroid;
+//! 5. greedily merge adjacent cells with the same labels whose union is
+//!    convex, largest union first, until no merge applies.
+//!
+//! For axis-aligned boxes every step keeps rectangles, so box worlds get a
+//! rectangular decomposition.
+
+use super::geometry::{HalfPlane, Polygon, SLIVER_AREA};
+use super::Cell;
+
+/// Shared boundaries shorter than this (m) do not make cells adjacent.
+pub const MIN_SHARED_EDGE: f64 = 1e-9;
+
+/// Decomposes `workspace` minus `obstacles` into labelled convex cells (see
+/// the module documentation), with Adj and the margin-shrunk half-planes
+/// [`Cell::inner`] (edges moved inwards by `margin` unless entirely shared
+/// with cells of the same labels).
+///
+/// Cells are returned in a deterministic order (by the lower left corner of
+/// their bounding box, bottom to top, then left to right) with `id` equal to
+/// their index.
+pub fn decompose(
+    workspace: [f64; 4],
+    obstacles: &[Polygon],
+    regions: &[Polygon],
+    margin: f64,
+) -> Vec<Cell> {
+    let mut pieces = vec![Polygon::from_box(workspace)];
+    for obstacle in obstacles {
+        pieces = pieces
+            .into_iter()
+            .flat_map(|c| split(c, obstacle))
+            .filter(|c| !obstacle.interior_contains(c.centroid(), 0.0))
+            .collect();
+    }
+    for region in regions {
+        pieces = pieces.into_iter().flat_map(|c| split(c, region)).collect();
+    }
+    let mut cells: Vec<(Polygon, Vec<usize>)> = pieces
+        .into_iter()
+        .map(|p| {
+            let labels = labels_of(&p, regions);
+            (p, labels)
+        })
+        .collect();
+    merge(&mut cells);
+    cells.sort_by(|(a, _), (b, _)| {
+        let (ba, bb) = (a.bbox(), b.bbox());
+        let key = |x: f64| (x * 1e9).round();
+        key(ba[2])
+            .total_cmp(&key(bb[2]))
+            .then(key(ba[0]).total_cmp(&key(bb[0])))
+            .then(ba[3].total_cmp(&bb[3]))
+            .then(ba[1].total_cmp(&bb[1]))
+    });
+    let n = cells.len();
+    let mut neighbours: Vec<Vec<usize>> = (0..n).map(|i| vec![i]).collect();
+    for i in 0..n {
+        for j in i + 1..n {
+            if cells[i].0.shared_boundary_length(&cells[j].0) > MIN_SHARED_EDGE {
+                neighbours[i].push(j);
+                neighbours[j].push(i);
+            }
+        }
+    }
+    for list in &mut neighbours {
+        list.sort_unstable();
+    }
+    (0..n)
+        .map(|i| {
+            let (polygon, labels) = &cells[i];
+            let inner = inner_halfplanes(i, &cells, &neighbours[i], margin);
+            Cell {
+                id: i,
+                polygon: polygon.clone(),
+                labels: labels.clone(),
+                neighbours: neighbours[i].clone(),
+                inner,
+            }
+        })
+        .collect()
+}
+
+/// The indices of the regions containing `cell` (tested at its centroid,
+/// which is strictly inside the cell).
+fn labels_of(cell: &Polygon, regions: &[Polygon]) -> Vec<usize> {
+    let c = cell.centroid();
+    (0..regions.len())
+        .filter(|&r| regions[r].interior_contains(c, 0.0))
+        .collect()
+}
+
+/// Splits `cell` into pieces each inside or outside `area`: the cell itself
+/// when it does not straddle the area, otherwise the convex pieces of
+/// `cell − area` followed by `cell ∩ area`.
+fn split(cell: Polygon, area: &Polygon) -> Vec<Polygon> {
+    if cell.vertices.iter().all(|&v| area.contains(v, 1e-12)) {
+        return vec![cell];
+    }
+    match cell.intersection(area) {
+        None => vec![cell],
+        Some(_) => {
+            let mut pieces = Vec::new();
+            let mut rest = cell;
+            for h in area.halfplanes() {
+                if let Some(outside) = rest.clip(&h.flipped()) {
+                    pieces.push(outside);
+                }
+                match rest.clip(&h) {
+                    Some(r) => rest = r,
+                    // Only rounding can empty it, since the intersection has area.
+                    None => return pieces,
+                }
+            }
+            pieces.push(rest);
+            pieces
+        }
+    }
+}
+
+/// Greedy merging: repeatedly joins the adjacent pair with equal labels and
+/// a convex union of the largest total area.
+fn merge(cells: &mut Vec<(Polygon, Vec<usize>)>) {
+    loop {
+        let mut best: Option<(f64, usize, usize, Polygon)> = None;
+        for i in 0..cells.len() {
+            for j in i + 1..cells.len() {
+                if cells[i].1 != cells[j].1 {
+                    continue;
+                }
+                let sum = cells[i].0.area() + cells[j].0.area();
+                if best.as_ref().is_some_and(|b| b.0 >= sum) {
+                    continue;
+                }
+                if let Some(union) = convex_union(&cells[i].0, &cells[j].0) {
+                    best = Some((sum, i, j, union));
+                }
+            }
+        }
+        let Some((_, i, j, union)) = best else {
+            return;
+        };
+        cells[i].0 = union;
+        cells.swap_remove(j);
+    }
+}
+
+/// The union of two interior-disjoint convex polygons when they share an
+/// edge and the union is convex (the hull's area equals the sum of areas).
+pub fn convex_union(a: &Polygon, b: &Polygon) -> Option<Polygon> {
+    if a.shared_boundary_length(b) <= MIN_SHARED_EDGE {
+        return None;
+    }
+    let points: Vec<[f64; 2]> = a.vertices.iter().chain(&b.vertices).copied().collect();
+    let hull = Polygon::convex_hull(&points)?;
+    let sum = a.area() + b.area();
+    ((hull.area() - sum).abs() <= 1e-9 * sum.max(SLIVER_AREA)).then_some(hull)
+}
+
+/// The cell's half-planes, each edge moved inwards by `margin` unless the
+/// edge is entirely shared with cells of the same labels.
+fn inner_halfplanes(
+    i: usize,
+    cells: &[(Polygon, Vec<usize>)],
+    neighbours: &[usize],
+    margin: f64,
+) -> Vec<HalfPlane> {
+    let (polygon, labels) = &cells[i];
+    (0..polygon.vertices.len())
+        .filter_map(|k| {
+            let (a, b) = polygon.edge(k);
+            let h = HalfPlane::left_of(a, b)?;
+            let length = (b[0] - a[0]).hypot(b[1] - a[1]);
+            let shared: f64 = neighbours
+                .iter()
+                .filter(|&&j| j != i && cells[j].1 == *labels)
+                .map(|&j| cells[j].0.shared_length_with_segment(a, b))
+                .sum();
+            Some(if shared >= length - MIN_SHARED_EDGE {
+                h
+            } else {
+                h.shrunk(margin)
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,286 @@
+//! The checked problem instance (paper Def. 2.1): workspace, obstacles,
+//! labelled regions, robots with discrete-time linear dynamics, the collision
+//! margin ε and the mission ψ, plus the convex cell decomposition of the free
+//! space (the paper's W̄) and its adjacency, computed from the geometry.
+//!
+//! Everything after this module trusts a [`World`]: all user input is
+//! validated here, and every error names the file, the place and the fix.
+
+pub mod cells;
+pub mod dynamics;
+pub mod geometry;
+mod load;
+pub mod variants;
+
+pub use geometry::{HalfPlane, Polygon, PolygonError};
+pub use load::DEFAULT_FOOTPRINT;
+
+use crate::ltl::Formula;
+use nalgebra::{DMatrix, DVector};
+use std::path::{Path, PathBuf};
+
+/// A named convex area of the workspace: an obstacle or a labelled region.
+#[derive(Debug, Clone)]
+pub struct Area {
+    /// Name used in formulas (`r1 in goal`).
+    pub name: String,
+    /// Convex polygon, counter-clockwise.
+    pub polygon: Polygon,
+}
+
+/// A robot with discrete-time dynamics x⁺ = A x + B u (paper II.1).
+#[derive(Debug, Clone)]
+pub struct Robot {
+    /// Name used in formulas (`r1`).
+    pub name: String,
+    /// State matrix A (n × n), already discretised with step `dt`.
+    pub a: DMatrix<f64>,
+    /// Input matrix B (n × m).
+    pub b: DMatrix<f64>,
+    /// Indices of the x and y position coordinates in the state vector.
+    pub position_index: [usize; 2],
+    /// Initial state x̄₀ (length n).
+    pub x0: DVector<f64>,
+    /// ∞-norm bound ū on the input.
+    pub u_max: f64,
+    /// ∞-norm bound x̄ on the non-position states (positions are bounded by the cells).
+    pub x_max: f64,
+    /// Sampling time in seconds between plan steps.
+    pub dt: f64,
+    /// Order of the integrator chain when the dynamics were given as one, for reports.
+    pub integrators: Option<usize>,
+    /// Half-extent in metres of the robot's square body (for the simulator
+    /// and the clearance checks); default [`DEFAULT_FOOTPRINT`].
+    pub footprint: f64,
+}
+
+impl Robot {
+    /// State dimension n.
+    pub fn state_dim(&self) -> usize {
+        self.a.nrows()
+    }
+    /// Input dimension m.
+    pub fn input_dim(&self) -> usize {
+        self.b.ncols()
+    }
+    /// Position (x, y) of a state vector.
+    pub fn position(&self, x: &[f64]) -> [f64; 2] {
+        [x[self.position_index[0]], x[self.position_index[1]]]
+    }
+}
+
+/// A convex cell of the free-space decomposition.
+#[derive(Debug, Clone)]
+pub struct Cell {
+    /// Index in [`World::cells`].
+    pub id: usize,
+    /// The cell itself (closed, convex, counter-clockwise).
+    pub polygon: Polygon,
+    /// Indices into [`World::regions`] of every region containing this cell.
+    pub labels: Vec<usize>,
+    /// Adj: ids of cells sharing an edge of positive length, and the cell itself; sorted.
+    pub neighbours: Vec<usize>,
+    /// The planning constraint for "robot in this cell": the cell's half-planes,
+    /// each moved inwards by the planner margin δ where that edge borders an
+    /// obstacle, the workspace edge or a cell with other labels, so that a
+    /// planned position keeps δ of clearance and labels unambiguously.
+    pub inner: Vec<HalfPlane>,
+}
+
+/// Knobs of the planner, with defaults that work on the shipped worlds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerConfig {
+    /// Largest horizon L tried before answering `unsat`.
+    pub max_horizon: usize,
+    /// Wall-clock budget in seconds before answering `unknown`.
+    pub timeout_s: f64,
+    /// Planning margin δ in metres (see [`Cell::inner`]).
+    pub margin: f64,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        PlannerConfig {
+            max_horizon: 60,
+            timeout_s: 120.0,
+            margin: 0.05,
+        }
+    }
+}
+
+/// A validated problem instance.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// Short name (the file stem), used in reports and log names.
+    pub name: String,
+    /// The file it came from, if any.
+    pub path: Option<PathBuf>,
+    /// The world file's text, kept so that logs can embed it.
+    pub source: String,
+    /// Workspace bounds [xmin, xmax, ymin, ymax].
+    pub workspace: [f64; 4],
+    /// Obstacles (outside the cell graph).
+    pub obstacles: Vec<Area>,
+    /// Labelled regions.
+    pub regions: Vec<Area>,
+    /// Robots, in file order.
+    pub robots: Vec<Robot>,
+    /// Collision margin ε (∞-norm, paper II.3).
+    pub epsilon: f64,
+    /// The mission ψ, names resolved.
+    pub formula: Formula,
+    /// The mission as written.
+    pub formula_text: String,
+    /// The named propositions of `[mission.propositions]`, in dependency
+    /// order (each uses only those before it).
+    pub propositions: Vec<Proposition>,
+    /// Planner settings.
+    pub planner: PlannerConfig,
+    /// Convex decomposition of the free space.
+    pub cells: Vec<Cell>,
+    /// Non-fatal findings (e.g. a count bound that can never hold).
+    pub warnings: Vec<String>,
+}
+
+/// A named proposition from `[mission.propositions]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Proposition {
+    /// Its name, usable in the formula and in later propositions.
+    pub name: String,
+    /// The text as written.
+    pub text: String,
+    /// The parsed formula (names of other propositions already expanded).
+    pub formula: Formula,
+}
+
+/// Why a world file was rejected: the file, the place and what to change.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{file}: {place}: {message}")]
+pub struct WorldError {
+    /// The file (or `<string>`).
+    pub file: String,
+    /// Key path (`robot[1].start`), or `line L, column C` for TOML and formula syntax.
+    pub place: String,
+    /// What is wrong and how to fix it.
+    pub message: String,
+}
+
+impl World {
+    /// Reads and checks a world file; the world's name is the file stem.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<World, WorldError> {
+        let path = path.as_ref();
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| WorldError {
+            file: label.clone(),
+            place: "file".to_string(),
+            message: format!("cannot read the world file ({e}); check the path"),
+        })?;
+        let name = path
+            .file_stem()
+            .map_or_else(|| label.clone(), |s| s.to_string_lossy().into_owned());
+        let mut world = World::from_toml_str(&text, &label, &name)?;
+        world.path = Some(path.to_path_buf());
+        Ok(world)
+    }
+
+    /// Checks a world given as TOML text. `file_label` names it in errors
+    /// (a path, or `<string>`), `name` becomes [`World::name`].
+    pub fn from_toml_str(text: &str, file_label: &str, name: &str) -> Result<World, WorldError> {
+        load::load(text, file_label, name)
+    }
+
+    /// The cell containing robot `robot`'s start position; on a boundary
+    /// shared by several cells, the one in which it lies deepest.
+    ///
+    /// # Panics
+    /// If `robot` is not an index into [`World::robots`].
+    pub fn start_cell(&self, robot: usize) -> usize {
+        let r = &self.robots[robot];
+        self.cell_at(r.position(r.x0.as_slice()))
+            .unwrap_or_else(|| unreachable!("a loaded world's starts lie in cells"))
+    }
+
+    /// The cell containing `p` (closed, tolerance 1e-9), the deepest one
+    /// when `p` is on a shared boundary; `None` outside the free space.
+    pub fn cell_at(&self, p: [f64; 2]) -> Option<usize> {
+        self.cells
+            .iter()
+            .map(|c| (c.id, c.polygon.depth(p)))
+            .filter(|&(_, d)| d >= -1e-9)
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(id, _)| id)
+    }
+
+    /// Indices of the regions whose polygon contains `p` (closed, tolerance
+    /// 1e-9), from the region polygons themselves.
+    pub fn labels_at(&self, p: [f64; 2]) -> Vec<usize> {
+        (0..self.regions.len())
+            .filter(|&k| self.regions[k].polygon.contains(p, 1e-9))
+            .collect()
+    }
+
+    /// The first obstacle whose interior contains `p` (by more than 1e-9).
+    pub fn in_obstacle(&self, p: [f64; 2]) -> Option<usize> {
+        (0..self.obstacles.len()).find(|&k| self.obstacles[k].polygon.interior_contains(p, 1e-9))
+    }
+
+    /// Index of the robot called `name`.
+    pub fn robot_index(&self, name: &str) -> Option<usize> {
+        self.robots.iter().position(|r| r.name == name)
+    }
+
+    /// Index of the region called `name`.
+    pub fn region_index(&self, name: &str) -> Option<usize> {
+        self.regions.iter().position(|r| r.name == name)
+    }
+
+    /// The same world with every robot's integrator chain replaced by `k`
+    /// integrators per axis (same `dt`). The start state keeps the
+    /// positions and the derivatives below order `k` that the old chain had;
+    /// new higher derivatives start at 0. A note is appended to
+    /// [`World::source`] so that logs show the change.
+    ///
+    /// Errors for `k` outside `1..=`[`dynamics::MAX_INTEGRATORS`] and for a
+    /// robot with explicit `A`, `B`.
+    pub fn with_integrators(mut self, k: usize) -> Result<World, WorldError> {
+        let file = self
+            .path
+            .as_ref()
+            .map_or_else(|| self.name.clone(), |p| p.display().to_string());
+        if !(1..=dynamics::MAX_INTEGRATORS).contains(&k) {
+            return Err(WorldError {
+                file,
+                place: "integrators".to_string(),
+                message: format!(
+                    "{k} integrators requested; choose between 1 and {}",
+                    dynamics::MAX_INTEGRATORS
+                ),
+            });
+        }
+        for (i, r) in self.robots.iter_mut().enumerate() {
+            let Some(old) = r.integrators else {
+                return Err(WorldError {
+                    file,
+                    place: format!("robot[{i}].dynamics"),
+                    message: format!(
+                        "robot `{}` has explicit A and B, which cannot be changed to an integrator chain; \
+                         give it `integrators` in the world file",
+                        r.name
+                    ),
+                });
+            };
+            let (a, b) = dynamics::integrator_chain(k, r.dt);
+            let mut x0 = DVector::zeros(2 * k);
+            let kept = 2 * old.min(k);
+            x0.rows_mut(0, kept).copy_from(&r.x0.rows(0, kept));
+            r.a = a;
+            r.b = b;
+            r.x0 = x0;
+            r.integrators = Some(k);
+        }
+        self.source.push_str(&format!(
+            "\n# Loaded with every integrator chain replaced by {k} integrators per axis (World::with_integrators).\n"
+        ));
+        Ok(self)
+    }
+}
