@@ -65,6 +65,26 @@ impl Guard {
         }
     }
 
+    /// The same constraint `by` steps earlier (loop closures are returned unchanged).
+    pub fn shifted_back(&self, by: usize) -> Guard {
+        let mut g = *self;
+        match &mut g {
+            Guard::InCell { t, .. } | Guard::Separation { t, .. } => *t -= by,
+            Guard::LoopClosure { .. } => {}
+        }
+        g
+    }
+
+    /// The same constraint `by` steps later (loop closures are returned unchanged).
+    pub fn shifted_forward(&self, by: usize) -> Guard {
+        let mut g = *self;
+        match &mut g {
+            Guard::InCell { t, .. } | Guard::Separation { t, .. } => *t += by,
+            Guard::LoopClosure { .. } => {}
+        }
+        g
+    }
+
     /// Whether the guard constrains robot `i`.
     pub fn involves(&self, i: usize) -> bool {
         match *self {
@@ -172,43 +192,50 @@ impl Rows {
     }
 }
 
-/// Builds and solves the LP for `robots` over steps 0..=`horizon` with the
-/// constraints of `guards` (those whose robots are not all in `robots` are
-/// skipped, and so are rows of steps beyond the horizon). With
-/// `with_objective` it minimises Σ‖u‖₁ (the paper's control effort);
-/// otherwise it only decides feasibility.
-pub fn solve(
-    world: &World,
-    horizon: usize,
-    robots: &[usize],
-    guards: &[Guard],
-    with_objective: bool,
-    stats: &mut ConvexStats,
-) -> LpOutcome {
+/// One LP to solve: which robots, over which steps, with which guards.
+#[derive(Debug, Clone, Copy)]
+pub struct Query<'a> {
+    /// Steps 0..=horizon; rows of guards beyond it are skipped.
+    pub horizon: usize,
+    /// The robots whose variables are in the program; guards of other robots are skipped.
+    pub robots: &'a [usize],
+    /// The guards whose constraints are imposed.
+    pub guards: &'a [Guard],
+    /// Minimise Σ‖u‖₁ (the paper's control effort) instead of deciding feasibility.
+    pub objective: bool,
+    /// Leave x_0 free within the bounds instead of fixing it to the start state:
+    /// infeasible then means infeasible from any state, at any time shift.
+    pub free_start: bool,
+}
+
+/// Builds and solves the LP of a query.
+pub fn solve(world: &World, query: &Query, stats: &mut ConvexStats) -> LpOutcome {
     let start = Instant::now();
-    let layout = Layout::new(world, horizon, robots, with_objective);
+    let layout = Layout::new(world, query.horizon, query.robots, query.objective);
     let mut rows = Rows::default();
-    base_rows(world, &layout, &mut rows);
-    for (g, guard) in guards.iter().enumerate() {
+    base_rows(world, &layout, query.free_start, &mut rows);
+    for (g, guard) in query.guards.iter().enumerate() {
         guard_rows(world, &layout, guard, g, &mut rows);
     }
-    let outcome = run_clarabel(world, &layout, &rows, guards.len());
+    let outcome = run_clarabel(world, &layout, &rows, query.guards.len());
     let elapsed = start.elapsed();
     stats.solves += 1;
     stats.time += elapsed;
-    if with_objective && matches!(outcome, LpOutcome::Feasible(_)) {
+    if query.objective && matches!(outcome, LpOutcome::Feasible(_)) {
         stats.final_lp_time = elapsed;
     }
     outcome
 }
 
 /// Dynamics (II.1), initial state and bounds (IV.1), and the ℓ1 epigraph.
-fn base_rows(world: &World, layout: &Layout, rows: &mut Rows) {
+fn base_rows(world: &World, layout: &Layout, free_start: bool, rows: &mut Rows) {
     for &i in &layout.robots {
         let r = &world.robots[i];
         let (n, m) = (r.state_dim(), r.input_dim());
-        for k in 0..n {
-            rows.eq(vec![(layout.x(world, i, 0, k), 1.0)], r.x0[k], None);
+        if !free_start {
+            for k in 0..n {
+                rows.eq(vec![(layout.x(world, i, 0, k), 1.0)], r.x0[k], None);
+            }
         }
         for t in 0..layout.horizon {
             // x_{t+1} − A x_t − B u_t = 0
@@ -241,7 +268,8 @@ fn base_rows(world: &World, layout: &Layout, rows: &mut Rows) {
                 }
             }
         }
-        for t in 1..=layout.horizon {
+        let first_bounded = if free_start { 0 } else { 1 };
+        for t in first_bounded..=layout.horizon {
             for k in 0..n {
                 if r.position_index.contains(&k) {
                     continue;
@@ -392,6 +420,17 @@ pub fn set_is_infeasible(
     stats: &mut ConvexStats,
 ) -> bool {
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    guards_infeasible(world, &chosen, false, stats)
+}
+
+/// Whether these guards are infeasible together, over the robots they involve
+/// and the steps they reach; with `free_start`, from any start state.
+pub fn guards_infeasible(
+    world: &World,
+    chosen: &[Guard],
+    free_start: bool,
+    stats: &mut ConvexStats,
+) -> bool {
     let horizon = chosen.iter().map(Guard::time).max().unwrap_or(0);
     let robots: Vec<usize> = (0..world.robots.len())
         .filter(|&i| chosen.iter().any(|g| g.involves(i)))
@@ -399,10 +438,14 @@ pub fn set_is_infeasible(
     if robots.is_empty() {
         return false;
     }
-    !matches!(
-        solve(world, horizon, &robots, &chosen, false, stats),
-        LpOutcome::Feasible(_)
-    )
+    let query = Query {
+        horizon,
+        robots: &robots,
+        guards: chosen,
+        objective: false,
+        free_start,
+    };
+    !matches!(solve(world, &query, stats), LpOutcome::Feasible(_))
 }
 
 /// Whether the guards in `set` are infeasible for `robots` over steps 0..=`horizon`.
@@ -415,16 +458,20 @@ fn infeasible_on(
     stats: &mut ConvexStats,
 ) -> bool {
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-    !matches!(
-        solve(world, horizon, robots, &chosen, false, stats),
-        LpOutcome::Feasible(_)
-    )
+    let query = Query {
+        horizon,
+        robots,
+        guards: &chosen,
+        objective: false,
+        free_start: false,
+    };
+    !matches!(solve(world, &query, stats), LpOutcome::Feasible(_))
 }
 
 /// Given guards whose constraints are infeasible together, returns a small
 /// subset (indices into `guards`) that is still infeasible: an irreducible
-/// set, found by decomposition per robot, the shortest infeasible time
-/// prefix, the Farkas ray's support and a deletion filter.
+/// set, found by decomposition per robot, the shortest infeasible window of
+/// time, the Farkas ray's support and a deletion filter.
 pub fn certificate(world: &World, guards: &[Guard], stats: &mut ConvexStats) -> Vec<usize> {
     let n_robots = world.robots.len();
     let horizon_of = |set: &[usize]| set.iter().map(|&g| guards[g].time()).max().unwrap_or(0);
@@ -446,28 +493,50 @@ pub fn certificate(world: &World, guards: &[Guard], stats: &mut ConvexStats) -> 
             }
         }
     }
-    // 2. Shortest infeasible prefix, by bisection on the last step kept
-    // (infeasibility is monotone in it: a longer prefix only adds rows).
-    let prefix = |t: usize| -> Vec<usize> {
-        set.iter().copied().filter(|&g| guards[g].time() <= t).collect()
+    // 2. The shortest infeasible window of steps: first the last step kept
+    // (infeasibility grows with it: a longer prefix only adds rows), then the
+    // first (it shrinks as earlier guards are dropped), both by bisection.
+    let within = |set: &[usize], from: usize, to: usize| -> Vec<usize> {
+        set.iter()
+            .copied()
+            .filter(|&g| (from..=to).contains(&guards[g].time()))
+            .collect()
     };
     let (mut lo, mut hi) = (0usize, horizon_of(&set));
     while lo < hi {
         let mid = (lo + hi) / 2;
-        let p = prefix(mid);
+        let p = within(&set, 0, mid);
         if !p.is_empty() && infeasible_on(world, guards, &p, &robots, mid, stats) {
             hi = mid;
         } else {
             lo = mid + 1;
         }
     }
-    let mut set = prefix(hi);
-    // 3. Farkas support of the prefix problem, confirmed by a re-solve.
+    let last = hi;
+    let (mut lo, mut hi) = (0usize, last); // window [lo, last] infeasible; try later starts
+    while lo < hi {
+        let mid = (lo + hi).div_ceil(2);
+        let p = within(&set, mid, last);
+        if !p.is_empty() && infeasible_on(world, guards, &p, &robots, last, stats) {
+            lo = mid;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    let mut set = within(&set, lo, last);
+    // 3. Farkas support of the window problem, confirmed by a re-solve.
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-    if let LpOutcome::Infeasible { weights } = solve(world, hi, &robots, &chosen, false, stats) {
+    let query = Query {
+        horizon: last,
+        robots: &robots,
+        guards: &chosen,
+        objective: false,
+        free_start: false,
+    };
+    if let LpOutcome::Infeasible { weights } = solve(world, &query, stats) {
         let max = weights.iter().cloned().fold(0.0, f64::max);
         if max > 0.0 {
-            for threshold in [1e-3, 1e-6] {
+            for threshold in [1e-2, 1e-4] {
                 let support: Vec<usize> = set
                     .iter()
                     .zip(&weights)
@@ -498,4 +567,21 @@ pub fn certificate(world: &World, guards: &[Guard], stats: &mut ConvexStats) -> 
     }
     set.sort_unstable();
     set
+}
+
+/// If the certificate does not depend on the start state — it is infeasible
+/// from any state at its first step — returns it shifted to start at step 0:
+/// a pattern that is infeasible at every time shift (the dynamics are
+/// time-invariant). Loop closures are not shifted.
+pub fn shift_invariant_pattern(
+    world: &World,
+    certificate: &[Guard],
+    stats: &mut ConvexStats,
+) -> Option<Vec<Guard>> {
+    if certificate.iter().any(|g| matches!(g, Guard::LoopClosure { .. })) {
+        return None;
+    }
+    let first = certificate.iter().map(Guard::time).min()?;
+    let pattern: Vec<Guard> = certificate.iter().map(|g| g.shifted_back(first)).collect();
+    guards_infeasible(world, &pattern, true, stats).then_some(pattern)
 }

@@ -127,6 +127,8 @@ pub struct Encoding<'w> {
     close_cells: Vec<(usize, usize)>,
     horizons: HashMap<usize, HorizonPart>,
     guard_of: HashMap<Lit, Guard>,
+    /// Shift-invariant certificates, relative to step 0, blocked at every shift ≥ 1.
+    patterns: Vec<Vec<Guard>>,
     size: EncodingSize,
 }
 
@@ -152,6 +154,7 @@ impl<'w> Encoding<'w> {
             close_cells,
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
+            patterns: vec![],
             size: EncodingSize::default(),
         };
         enc.true_lit = enc.new_lit();
@@ -210,6 +213,54 @@ impl<'w> Encoding<'w> {
         self.atom_lits.push(lits);
         if t > 0 {
             self.add_collisions(t);
+        }
+        // Shift-invariant certificates that now fit, ending at this step.
+        for p in 0..self.patterns.len() {
+            let span = self.patterns[p].iter().map(Guard::time).max().unwrap_or(0);
+            if t > span {
+                self.block_shifted(p, t - span);
+            }
+        }
+    }
+
+    /// Blocks pattern `p` shifted to start at step `shift` (≥ 1: the start step is fixed, not a guard).
+    fn block_shifted(&mut self, p: usize, shift: usize) {
+        let lits: Option<Vec<Lit>> = self.patterns[p]
+            .iter()
+            .map(|g| self.guard_literal(&g.shifted_forward(shift)))
+            .collect();
+        if let Some(lits) = lits {
+            self.block(&lits);
+        }
+    }
+
+    /// Learns a certificate that holds at every time shift (see
+    /// [`crate::convex::shift_invariant_pattern`]), blocking it at every step
+    /// built so far and at every step added later.
+    pub fn add_pattern(&mut self, pattern: Vec<Guard>) {
+        let span = pattern.iter().map(Guard::time).max().unwrap_or(0);
+        self.patterns.push(pattern);
+        let p = self.patterns.len() - 1;
+        for shift in 1..self.steps().saturating_sub(span) {
+            self.block_shifted(p, shift);
+        }
+    }
+
+    /// The literal of a guard, if its step exists.
+    pub fn guard_literal(&self, guard: &Guard) -> Option<Lit> {
+        match *guard {
+            Guard::InCell { robot, t, cell } => self.cell_literal(robot, t, cell),
+            Guard::Separation {
+                a,
+                b,
+                t,
+                axis,
+                positive,
+            } => {
+                let lits = self.separation.get(&(a, b, t))?;
+                Some(lits[2 * axis + usize::from(!positive)])
+            }
+            Guard::LoopClosure { horizon, k } => self.horizons.get(&horizon)?.loops.get(k).copied().flatten(),
         }
     }
 

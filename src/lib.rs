@@ -18,5 +18,5 @@ pub mod smc;
 pub mod world;
 
 pub use plan::Plan;
-pub use smc::{plan, Outcome, PlanError, PlanOptions, Solved, Stats};
+pub use smc::{plan, Learnt, Outcome, PlanError, PlanOptions, Solved, Stats};
 pub use world::{World, WorldError};

@@ -30,6 +30,17 @@ pub struct PlanOptions {
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Skip the earliest-arrival cuts (for measuring what they buy).
     pub no_reachability_cuts: bool,
+    /// Keep every learnt certificate in [`Solved::learnt`] (for tests and audits).
+    pub record_certificates: bool,
+}
+
+/// A certificate the search learnt: guards infeasible together.
+#[derive(Debug, Clone)]
+pub struct Learnt {
+    /// The guards, at the steps where they were found.
+    pub guards: Vec<Guard>,
+    /// Whether it was found infeasible from any start state, and so blocked at every time shift.
+    pub shift_invariant: bool,
 }
 
 /// What the search found.
@@ -55,6 +66,8 @@ pub struct Stats {
     pub iterations: usize,
     /// Blocking clauses learnt from certificates.
     pub certificates: usize,
+    /// Certificates found infeasible from any start state, blocked at every time shift.
+    pub shift_invariant_certificates: usize,
     /// Mean certificate size as a fraction of the true guard literals of its proposal.
     pub mean_certificate_fraction: f64,
     /// Mean number of guard literals in a certificate.
@@ -86,6 +99,8 @@ pub struct Solved {
     pub outcome: Outcome,
     /// Effort figures.
     pub stats: Stats,
+    /// The certificates learnt, when [`PlanOptions::record_certificates`] was set.
+    pub learnt: Vec<Learnt>,
 }
 
 /// Why planning itself failed (as opposed to finding no plan).
@@ -131,6 +146,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
     // Whether a proposal was blocked without a confirmed certificate; then
     // "unsat" is not a proof and is reported as unknown.
     let mut incomplete = false;
+    let mut learnt = vec![];
 
     let stopped = |stats: &Stats| -> Option<String> {
         if options.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) {
@@ -165,7 +181,14 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             stats.iterations += 1;
             let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
             let robots: Vec<usize> = (0..world.robots.len()).collect();
-            match convex::solve(world, l, &robots, &guards, true, &mut convex_stats) {
+            let query = convex::Query {
+                horizon: l,
+                robots: &robots,
+                guards: &guards,
+                objective: true,
+                free_start: false,
+            };
+            match convex::solve(world, &query, &mut convex_stats) {
                 LpOutcome::Feasible(traj) => {
                     let cells = enc.cells_in_model(&guard_lits, l);
                     let loop_start = guards.iter().find_map(|g| match *g {
@@ -185,15 +208,32 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 }
                 LpOutcome::Infeasible { .. } | LpOutcome::Failed(_) => {
                     let cert = convex::certificate(world, &guards, &mut convex_stats);
-                    if !convex::set_is_infeasible(world, &guards, &cert, &mut convex_stats) {
+                    let cert_guards: Vec<Guard> = cert.iter().map(|&g| guards[g]).collect();
+                    let mut shift_invariant = false;
+                    if !convex::guards_infeasible(world, &cert_guards, false, &mut convex_stats) {
                         // Numerical trouble: block the whole proposal, and stop
                         // claiming completeness.
                         incomplete = true;
                         let lits: Vec<_> = guard_lits.iter().map(|&(lit, _)| lit).collect();
                         enc.block(&lits);
+                    } else if let Some(pattern) =
+                        convex::shift_invariant_pattern(world, &cert_guards, &mut convex_stats)
+                    {
+                        shift_invariant = true;
+                        stats.shift_invariant_certificates += 1;
+                        enc.add_pattern(pattern);
                     } else {
                         let lits: Vec<_> = cert.iter().map(|&g| guard_lits[g].0).collect();
                         enc.block(&lits);
+                    }
+                    if std::env::var_os("SMCPLAN_TRACE").is_some() {
+                        eprintln!("L={l} shift-invariant {shift_invariant} cert {cert_guards:?}");
+                    }
+                    if options.record_certificates {
+                        learnt.push(Learnt {
+                            guards: cert_guards,
+                            shift_invariant,
+                        });
                     }
                     stats.certificates += 1;
                     size_sum += cert.len();
@@ -220,7 +260,11 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
     stats.final_lp_seconds = convex_stats.final_lp_time.as_secs_f64();
     stats.lp_solves = convex_stats.solves;
     stats.total_seconds = start.elapsed().as_secs_f64();
-    Ok(Solved { outcome, stats })
+    Ok(Solved {
+        outcome,
+        stats,
+        learnt,
+    })
 }
 
 fn real_variables(world: &World, l: usize) -> usize {
@@ -331,7 +375,14 @@ impl ReachabilityCuts {
                         continue;
                     }
                     let guard = [Guard::InCell { robot: i, t, cell: j }];
-                    match convex::solve(world, t, &[i], &guard, false, convex) {
+                    let query = convex::Query {
+                        horizon: t,
+                        robots: &[i],
+                        guards: &guard,
+                        objective: false,
+                        free_start: false,
+                    };
+                    match convex::solve(world, &query, convex) {
                         LpOutcome::Feasible(_) => self.reached[i][j] = true,
                         LpOutcome::Infeasible { .. } => {
                             if let Some(lit) = enc.cell_literal(i, t, j) {

@@ -62,7 +62,12 @@ fn generated_files_are_current() {
 fn shipped_worlds_are_all_there() {
     let names: Vec<String> = world_files()
         .iter()
-        .map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned())
+        .map(|p| {
+            p.file_name()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned()
+        })
         .collect();
     for expected in generated()
         .iter()
@@ -96,7 +101,12 @@ fn every_world_loads_with_valid_cells() {
         // Labels agree with the region polygons; no centroid in an obstacle.
         for c in &world.cells {
             let centroid = c.polygon.centroid();
-            assert_eq!(world.labels_at(centroid), c.labels, "{label}: cell {}", c.id);
+            assert_eq!(
+                world.labels_at(centroid),
+                c.labels,
+                "{label}: cell {}",
+                c.id
+            );
             assert_eq!(world.in_obstacle(centroid), None, "{label}: cell {}", c.id);
         }
         // Shipped obstacles are interior-disjoint: the areas add up exactly.
@@ -104,7 +114,10 @@ fn every_world_loads_with_valid_cells() {
             * (world.workspace[3] - world.workspace[2])
             - obstacles.iter().map(Polygon::area).sum::<f64>();
         let covered: f64 = world.cells.iter().map(|c| c.polygon.area()).sum();
-        assert!((free - covered).abs() < 1e-9, "{label}: {covered} vs {free}");
+        assert!(
+            (free - covered).abs() < 1e-9,
+            "{label}: {covered} vs {free}"
+        );
         for i in 0..world.robots.len() {
             let start = world.robots[i].position(world.robots[i].x0.as_slice());
             let cell = &world.cells[world.start_cell(i)];
@@ -158,7 +171,10 @@ fn fig1_and_cross_contents() {
     assert_eq!(w.robots[0].integrators, Some(2));
     assert_eq!(w.robots[0].footprint, 0.05);
     let c = load("cross-4.toml");
-    assert_eq!(c.formula_text, "F (r1 in east) & F (r2 in west) & F (r3 in north) & F (r4 in south)");
+    assert_eq!(
+        c.formula_text,
+        "F (r1 in east) & F (r2 in west) & F (r3 in north) & F (r4 in south)"
+    );
     assert_eq!(c.obstacles.len(), 4);
     for n in [2, 4, 6, 8] {
         let w = World::from_toml_str(&variants::fig1_team(n, 3), "<fig1_team>", "t")
@@ -212,7 +228,10 @@ fn integrator_discretisation_matches_euler() {
 fn with_integrators_rebuilds_the_chain() {
     let world = load("fig1-reach-avoid.toml");
     let cells = world.cells.len();
-    let w3 = world.clone().with_integrators(3).unwrap_or_else(|e| panic!("{e}"));
+    let w3 = world
+        .clone()
+        .with_integrators(3)
+        .unwrap_or_else(|e| panic!("{e}"));
     let r = &w3.robots[0];
     assert_eq!(r.integrators, Some(3));
     assert_eq!(r.state_dim(), 6);
@@ -224,7 +243,10 @@ fn with_integrators_rebuilds_the_chain() {
     let w1 = w3.with_integrators(1).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(w1.robots[0].x0, DVector::from_vec(vec![0.5, 0.5]));
     assert_eq!(w1.robots[0].a, DMatrix::identity(2, 2));
-    let err = world.clone().with_integrators(0).expect_err("0 integrators");
+    let err = world
+        .clone()
+        .with_integrators(0)
+        .expect_err("0 integrators");
     assert!(err.message.contains("between 1 and"), "{err}");
 
     let explicit = r#"
@@ -240,7 +262,8 @@ x_max = 1.0
 epsilon = 0.2
 formula = "true"
 "#;
-    let w = World::from_toml_str(explicit, "<string>", "explicit").unwrap_or_else(|e| panic!("{e}"));
+    let w =
+        World::from_toml_str(explicit, "<string>", "explicit").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(w.robots[0].integrators, None);
     let err = w.with_integrators(2).expect_err("explicit dynamics");
     assert_eq!(err.place, "robot[0].dynamics");
@@ -261,13 +284,23 @@ fn check_cells(
         // Convex, counter-clockwise, without redundant vertices.
         let again = Polygon::convex(&c.polygon.vertices)
             .unwrap_or_else(|e| panic!("{label}: cell {i} {e}"));
-        assert_eq!(again.vertices.len(), c.polygon.vertices.len(), "{label}: cell {i}");
-        assert_eq!(again.vertices[0], c.polygon.vertices[0], "{label}: cell {i} orientation");
+        assert_eq!(
+            again.vertices.len(),
+            c.polygon.vertices.len(),
+            "{label}: cell {i}"
+        );
+        assert_eq!(
+            again.vertices[0], c.polygon.vertices[0],
+            "{label}: cell {i} orientation"
+        );
         assert!(c.polygon.area() > 1e-12, "{label}: cell {i}");
         // Inside the workspace.
         for v in &c.polygon.vertices {
             assert!(
-                v[0] >= ws[0] - 1e-9 && v[0] <= ws[1] + 1e-9 && v[1] >= ws[2] - 1e-9 && v[1] <= ws[3] + 1e-9,
+                v[0] >= ws[0] - 1e-9
+                    && v[0] <= ws[1] + 1e-9
+                    && v[1] >= ws[2] - 1e-9
+                    && v[1] <= ws[3] + 1e-9,
                 "{label}: cell {i} leaves the workspace"
             );
         }
@@ -292,8 +325,14 @@ fn check_cells(
             );
         }
         // Adj: reflexive, sorted, symmetric, exactly the cells sharing an edge.
-        assert!(c.neighbours.contains(&i), "{label}: cell {i} not its own neighbour");
-        assert!(c.neighbours.windows(2).all(|w| w[0] < w[1]), "{label}: cell {i}");
+        assert!(
+            c.neighbours.contains(&i),
+            "{label}: cell {i} not its own neighbour"
+        );
+        assert!(
+            c.neighbours.windows(2).all(|w| w[0] < w[1]),
+            "{label}: cell {i}"
+        );
         for (j, d) in cells.iter().enumerate() {
             if i == j {
                 continue;
@@ -330,7 +369,10 @@ fn check_cells(
                 ws[2] + (ws[3] - ws[2]) * (b as f64 + 0.4871) / ny as f64,
             ];
             let blocked = obstacles.iter().any(|o| o.interior_contains(p, 1e-9));
-            let interior = cells.iter().filter(|c| c.polygon.interior_contains(p, 1e-9)).count();
+            let interior = cells
+                .iter()
+                .filter(|c| c.polygon.interior_contains(p, 1e-9))
+                .count();
             let closed = cells.iter().filter(|c| c.polygon.contains(p, 1e-9)).count();
             if blocked {
                 assert_eq!(closed, 0, "{label}: {p:?} is in an obstacle and a cell");
@@ -350,7 +392,12 @@ fn grid_box() -> impl Strategy<Value = Polygon> {
     (0u32..16, 1u32..8, 0u32..12, 1u32..6).prop_map(|(x, w, y, h)| {
         let x0 = x as f64 * 0.25;
         let y0 = y as f64 * 0.25;
-        Polygon::from_box([x0, (x0 + w as f64 * 0.25).min(4.0), y0, (y0 + h as f64 * 0.25).min(3.0)])
+        Polygon::from_box([
+            x0,
+            (x0 + w as f64 * 0.25).min(4.0),
+            y0,
+            (y0 + h as f64 * 0.25).min(3.0),
+        ])
     })
 }
 
@@ -375,7 +422,7 @@ fn shape() -> impl Strategy<Value = Option<Polygon>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 1500, ..ProptestConfig::default() })]
 
     #[test]
     fn random_worlds_decompose_validly(
@@ -400,4 +447,24 @@ proptest! {
             prop_assert!(cells.iter().all(|c| c.polygon.is_axis_aligned_rectangle()));
         }
     }
+}
+
+#[test]
+fn documented_example_loads() {
+    let doc = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/world-format.md"),
+    )
+    .expect("docs/world-format.md exists");
+    let example = doc
+        .split("```toml\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .expect("a TOML example in docs/world-format.md");
+    let w = World::from_toml_str(example, "docs/world-format.md", "example")
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(w.warnings.is_empty(), "{:?}", w.warnings);
+    assert_eq!(w.robots.len(), 2);
+    assert_eq!(w.robots[1].integrators, None);
+    assert_eq!(w.robots[1].a, integrator_chain(2, 0.5).0);
+    assert_eq!(w.propositions.len(), 1);
 }

@@ -57,6 +57,15 @@ pub fn decompose(
         })
         .collect();
     merge(&mut cells);
+    for cell in &mut cells {
+        cell.0 = std::mem::replace(
+            &mut cell.0,
+            Polygon {
+                vertices: Vec::new(),
+            },
+        )
+        .normalized();
+    }
     cells.sort_by(|(a, _), (b, _)| {
         let (ba, bb) = (a.bbox(), b.bbox());
         let key = |x: f64| (x * 1e9).round();
@@ -196,4 +205,75 @@ fn inner_halfplanes(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn square_hole_gives_a_ring_of_four() {
+        let ws = [0.0, 3.0, 0.0, 3.0];
+        let hole = Polygon::from_box([1.0, 2.0, 1.0, 2.0]);
+        let cells = decompose(ws, &[hole], &[], 0.1);
+        assert_eq!(cells.len(), 4);
+        let area: f64 = cells.iter().map(|c| c.polygon.area()).sum();
+        assert!((area - 8.0).abs() < 1e-12);
+        for c in &cells {
+            assert!(c.polygon.is_axis_aligned_rectangle());
+            // Each ring piece touches two others along an edge.
+            assert_eq!(c.neighbours.len(), 3, "{:?}", c.neighbours);
+            assert!(c.labels.is_empty());
+        }
+    }
+
+    #[test]
+    fn region_splits_and_labels() {
+        let ws = [0.0, 4.0, 0.0, 2.0];
+        let region = Polygon::from_box([3.0, 4.0, 0.0, 2.0]);
+        let cells = decompose(ws, &[], std::slice::from_ref(&region), 0.1);
+        assert_eq!(cells.len(), 2);
+        assert_eq!(cells[0].polygon, Polygon::from_box([0.0, 3.0, 0.0, 2.0]));
+        assert_eq!(cells[0].labels, Vec::<usize>::new());
+        assert_eq!(cells[1].polygon, region);
+        assert_eq!(cells[1].labels, vec![0]);
+        assert_eq!(cells[0].neighbours, vec![0, 1]);
+        // Every edge borders the workspace edge or the other label: all shrink.
+        let offsets: Vec<f64> = cells[1].inner.iter().map(|h| h.offset).collect();
+        assert_eq!(offsets, vec![-0.1, 3.9, 1.9, -3.1]);
+    }
+
+    #[test]
+    fn same_label_edges_are_not_shrunk() {
+        // An obstacle notch makes the free space an L: two cells, same labels,
+        // whose union is not convex; their common edge keeps its position.
+        let ws = [0.0, 2.0, 0.0, 2.0];
+        let notch = Polygon::from_box([1.0, 2.0, 1.0, 2.0]);
+        let cells = decompose(ws, &[notch], &[], 0.25);
+        assert_eq!(cells.len(), 2);
+        let shared: Vec<usize> = cells
+            .iter()
+            .map(|c| {
+                let plain = c.polygon.halfplanes();
+                c.inner
+                    .iter()
+                    .zip(&plain)
+                    .filter(|(h, p)| h.offset == p.offset)
+                    .count()
+            })
+            .collect();
+        // The L is cut either way; the cut edge is entirely shared by one
+        // cell (the smaller one), only partly by the other.
+        assert_eq!(shared.iter().sum::<usize>(), 1, "{cells:?}");
+    }
+
+    #[test]
+    fn triangle_obstacle() {
+        let ws = [0.0, 2.0, 0.0, 2.0];
+        let tri = Polygon::convex(&[[0.5, 0.0], [1.5, 0.0], [1.0, 1.0]]).expect("a triangle");
+        let cells = decompose(ws, &[tri], &[], 0.0);
+        let area: f64 = cells.iter().map(|c| c.polygon.area()).sum();
+        assert!((area - 3.5).abs() < 1e-12, "{area}");
+        assert!(cells.len() <= 3, "{cells:?}");
+    }
 }

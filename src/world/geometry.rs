@@ -217,7 +217,20 @@ impl Polygon {
         if keep.len() < 3 {
             return Err(PolygonError::ZeroArea);
         }
-        Ok(Polygon { vertices: keep })
+        Ok(Polygon { vertices: keep }.normalized())
+    }
+
+    /// The same polygon with the vertices rotated so that the first is the
+    /// lowest (then leftmost) one, as [`Polygon::from_box`] has it.
+    pub fn normalized(mut self) -> Polygon {
+        let first = (0..self.vertices.len())
+            .min_by(|&i, &j| {
+                let (a, b) = (self.vertices[i], self.vertices[j]);
+                a[1].total_cmp(&b[1]).then(a[0].total_cmp(&b[0]))
+            })
+            .unwrap_or(0);
+        self.vertices.rotate_left(first);
+        self
     }
 
     /// The axis-aligned box `[xmin, xmax, ymin, ymax]` (assumed `xmin < xmax`,
@@ -654,7 +667,14 @@ mod tests {
 
     #[test]
     fn hull_and_union() {
-        let pts = [[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [2.0, 1.0], [0.0, 1.0], [1.0, 0.5]];
+        let pts = [
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [1.0, 0.0],
+            [2.0, 1.0],
+            [0.0, 1.0],
+            [1.0, 0.5],
+        ];
         let hull = Polygon::convex_hull(&pts).expect("a hull with area");
         assert_eq!(hull, Polygon::from_box([0.0, 2.0, 0.0, 1.0]));
         assert!(Polygon::convex_hull(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]).is_none());
@@ -668,17 +688,33 @@ mod tests {
         assert!((a.shared_boundary_length(&b) - 0.5).abs() < 1e-12);
         assert!((b.shared_boundary_length(&a) - 0.5).abs() < 1e-12);
         assert_eq!(a.shared_boundary_length(&c), 0.0, "corner contact only");
-        assert_eq!(a.shared_boundary_length(&a.clone()), 0.0, "same side, not shared");
+        assert_eq!(
+            a.shared_boundary_length(&a.clone()),
+            0.0,
+            "same side, not shared"
+        );
     }
 
     #[test]
     fn distance_inf_cases() {
         let a = unit_square();
-        assert_eq!(a.distance_inf(&Polygon::from_box([2.0, 3.0, 0.0, 1.0])), 1.0);
-        assert_eq!(a.distance_inf(&Polygon::from_box([1.0, 3.0, 0.0, 1.0])), 0.0);
-        assert_eq!(a.distance_inf(&Polygon::from_box([0.5, 3.0, 0.5, 1.0])), 0.0);
+        assert_eq!(
+            a.distance_inf(&Polygon::from_box([2.0, 3.0, 0.0, 1.0])),
+            1.0
+        );
+        assert_eq!(
+            a.distance_inf(&Polygon::from_box([1.0, 3.0, 0.0, 1.0])),
+            0.0
+        );
+        assert_eq!(
+            a.distance_inf(&Polygon::from_box([0.5, 3.0, 0.5, 1.0])),
+            0.0
+        );
         // Diagonal offset: the corners are 2 apart in x and 3 in y.
-        assert_eq!(a.distance_inf(&Polygon::from_box([3.0, 4.0, 4.0, 5.0])), 3.0);
+        assert_eq!(
+            a.distance_inf(&Polygon::from_box([3.0, 4.0, 4.0, 5.0])),
+            3.0
+        );
         // A diamond facing the square's corner: the nearest points are the
         // square's corner (1, 1) and a point on the diamond's edge.
         let diamond =
@@ -718,7 +754,9 @@ mod tests {
         // Pseudo-random convex polygons from a fixed linear congruential sequence.
         let mut seed: u64 = 12345;
         let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
         for _ in 0..30 {

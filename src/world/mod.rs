@@ -5,6 +5,15 @@
 //!
 //! Everything after this module trusts a [`World`]: all user input is
 //! validated here, and every error names the file, the place and the fix.
+//!
+//! - `load` (private): the TOML schema and the checks behind
+//!   [`World::from_toml_str`]; the format is documented in
+//!   `docs/world-format.md`;
+//! - [`geometry`]: convex polygons and half-planes;
+//! - [`cells`]: the decomposition of the free space into labelled convex
+//!   cells, Adj and the margin-shrunk cell constraints;
+//! - [`dynamics`]: the exact discretisation of integrator chains;
+//! - [`variants`]: the paper's benchmark worlds as generated TOML text.
 
 pub mod cells;
 pub mod dynamics;
@@ -193,7 +202,9 @@ impl World {
     /// shared by several cells, the one in which it lies deepest.
     ///
     /// # Panics
-    /// If `robot` is not an index into [`World::robots`].
+    /// If `robot` is not an index into [`World::robots`], or if its start
+    /// lies in no cell, which loading rules out (only a hand-edited `World`
+    /// can have that).
     pub fn start_cell(&self, robot: usize) -> usize {
         let r = &self.robots[robot];
         self.cell_at(r.position(r.x0.as_slice()))
