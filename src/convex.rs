@@ -85,6 +85,39 @@ impl Guard {
         g
     }
 
+    /// The same constraint with robot r renamed `map[r]` (a separation keeps a < b
+    /// by swapping its robots and flipping its sign).
+    pub fn with_robots(&self, map: &[usize]) -> Guard {
+        match *self {
+            Guard::InCell { robot, t, cell } => Guard::InCell {
+                robot: map[robot],
+                t,
+                cell,
+            },
+            Guard::LoopClosure { .. } => *self,
+            Guard::Separation {
+                a,
+                b,
+                t,
+                axis,
+                positive,
+            } => {
+                let (a, b) = (map[a], map[b]);
+                if a < b {
+                    Guard::Separation { a, b, t, axis, positive }
+                } else {
+                    Guard::Separation {
+                        a: b,
+                        b: a,
+                        t,
+                        axis,
+                        positive: !positive,
+                    }
+                }
+            }
+        }
+    }
+
     /// Whether the guard constrains robot `i`.
     pub fn involves(&self, i: usize) -> bool {
         match *self {
@@ -569,10 +602,17 @@ pub fn certificate(world: &World, guards: &[Guard], stats: &mut ConvexStats) -> 
     set
 }
 
+/// Steps of free run-in before a shift-invariant pattern: the pattern's first
+/// state must be reachable within the workspace, not any bounded state (a
+/// robot cannot be at full speed towards a wall it is touching).
+pub const RUN_IN_STEPS: usize = 20;
+
 /// If the certificate does not depend on the start state — it is infeasible
-/// from any state at its first step — returns it shifted to start at step 0:
-/// a pattern that is infeasible at every time shift (the dynamics are
-/// time-invariant). Loop closures are not shifted.
+/// from any state reachable by [`RUN_IN_STEPS`] steps inside the workspace —
+/// returns it shifted to start at step 0: a pattern that is infeasible at
+/// every time shift of at least the run-in (the dynamics are time-invariant),
+/// and at every shift when the robots start at rest (A x₀ = x₀, so that
+/// staying at x₀ is a valid run-in). Loop closures are not shifted.
 pub fn shift_invariant_pattern(
     world: &World,
     certificate: &[Guard],
@@ -583,5 +623,14 @@ pub fn shift_invariant_pattern(
     }
     let first = certificate.iter().map(Guard::time).min()?;
     let pattern: Vec<Guard> = certificate.iter().map(|g| g.shifted_back(first)).collect();
-    guards_infeasible(world, &pattern, true, stats).then_some(pattern)
+    let with_run_in: Vec<Guard> = pattern.iter().map(|g| g.shifted_forward(RUN_IN_STEPS)).collect();
+    guards_infeasible(world, &with_run_in, true, stats).then_some(pattern)
+}
+
+/// Whether robot `i` starts at an equilibrium of its dynamics (A x₀ = x₀),
+/// so that any history of staying put leads to its start state.
+pub fn starts_at_rest(world: &World, i: usize) -> bool {
+    let r = &world.robots[i];
+    let ax = &r.a * &r.x0;
+    (ax - &r.x0).amax() <= 1e-12
 }

@@ -127,8 +127,12 @@ pub struct Encoding<'w> {
     close_cells: Vec<(usize, usize)>,
     horizons: HashMap<usize, HorizonPart>,
     guard_of: HashMap<Lit, Guard>,
-    /// Shift-invariant certificates, relative to step 0, blocked at every shift ≥ 1.
-    patterns: Vec<Vec<Guard>>,
+    /// Shift-invariant certificates, relative to step 0, with the first shift they hold at.
+    patterns: Vec<(Vec<Guard>, usize)>,
+    /// Robots with identical dynamics and bounds share a class (the lowest index among them).
+    robot_class: Vec<usize>,
+    /// Whether each robot starts at an equilibrium (see [`crate::convex::starts_at_rest`]).
+    at_rest: Vec<bool>,
     size: EncodingSize,
 }
 
@@ -155,6 +159,10 @@ impl<'w> Encoding<'w> {
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
             patterns: vec![],
+            robot_class: robot_classes(world),
+            at_rest: (0..world.robots.len())
+                .map(|i| crate::convex::starts_at_rest(world, i))
+                .collect(),
             size: EncodingSize::default(),
         };
         enc.true_lit = enc.new_lit();
@@ -216,8 +224,9 @@ impl<'w> Encoding<'w> {
         }
         // Shift-invariant certificates that now fit, ending at this step.
         for p in 0..self.patterns.len() {
-            let span = self.patterns[p].iter().map(Guard::time).max().unwrap_or(0);
-            if t > span {
+            let (pattern, first_shift) = &self.patterns[p];
+            let span = pattern.iter().map(Guard::time).max().unwrap_or(0);
+            if t >= span + first_shift {
                 self.block_shifted(p, t - span);
             }
         }
@@ -226,6 +235,7 @@ impl<'w> Encoding<'w> {
     /// Blocks pattern `p` shifted to start at step `shift` (≥ 1: the start step is fixed, not a guard).
     fn block_shifted(&mut self, p: usize, shift: usize) {
         let lits: Option<Vec<Lit>> = self.patterns[p]
+            .0
             .iter()
             .map(|g| self.guard_literal(&g.shifted_forward(shift)))
             .collect();
@@ -236,14 +246,58 @@ impl<'w> Encoding<'w> {
 
     /// Learns a certificate that holds at every time shift (see
     /// [`crate::convex::shift_invariant_pattern`]), blocking it at every step
-    /// built so far and at every step added later.
+    /// built so far and at every step added later. Since it holds from any
+    /// start state, it holds as well for every robot with the same dynamics
+    /// and bounds: it is learnt for each of them at once (patterns of one or
+    /// two robots).
     pub fn add_pattern(&mut self, pattern: Vec<Guard>) {
         let span = pattern.iter().map(Guard::time).max().unwrap_or(0);
-        self.patterns.push(pattern);
-        let p = self.patterns.len() - 1;
-        for shift in 1..self.steps().saturating_sub(span) {
-            self.block_shifted(p, shift);
+        for variant in self.robot_variants(&pattern) {
+            // Shifts below the run-in need a start at rest as the history.
+            let at_rest = variant.iter().all(|g| {
+                (0..self.world.robots.len()).all(|i| !g.involves(i) || self.at_rest[i])
+            });
+            let first_shift = if at_rest { 1 } else { crate::convex::RUN_IN_STEPS };
+            self.patterns.push((variant, first_shift));
+            let p = self.patterns.len() - 1;
+            for shift in first_shift..self.steps().saturating_sub(span) {
+                self.block_shifted(p, shift);
+            }
         }
+    }
+
+    /// The pattern with its robots replaced by every robot (or ordered pair)
+    /// of the same dynamics class; the pattern itself comes first.
+    fn robot_variants(&self, pattern: &[Guard]) -> Vec<Vec<Guard>> {
+        let mut involved: Vec<usize> = vec![];
+        for g in pattern {
+            match *g {
+                Guard::InCell { robot, .. } => involved.push(robot),
+                Guard::Separation { a, b, .. } => involved.extend([a, b]),
+                Guard::LoopClosure { .. } => return vec![pattern.to_vec()],
+            }
+        }
+        involved.sort_unstable();
+        involved.dedup();
+        let n = self.world.robots.len();
+        let class = &self.robot_class;
+        let maps: Vec<Vec<usize>> = match involved[..] {
+            [a] => (0..n).filter(|&x| class[x] == class[a]).map(|x| map_of(n, &[(a, x)])).collect(),
+            [a, b] => (0..n)
+                .flat_map(|x| (0..n).map(move |y| (x, y)))
+                .filter(|&(x, y)| x != y && class[x] == class[a] && class[y] == class[b])
+                .map(|(x, y)| map_of(n, &[(a, x), (b, y)]))
+                .collect(),
+            _ => vec![(0..n).collect()],
+        };
+        let mut variants = vec![pattern.to_vec()];
+        for map in maps {
+            let v: Vec<Guard> = pattern.iter().map(|g| g.with_robots(&map)).collect();
+            if !variants.contains(&v) {
+                variants.push(v);
+            }
+        }
+        variants
     }
 
     /// The literal of a guard, if its step exists.
@@ -623,6 +677,29 @@ impl<'w> Encoding<'w> {
     pub fn size(&self) -> EncodingSize {
         self.size
     }
+}
+
+/// Robots with the same A, B, bounds and position coordinates get the same class.
+fn robot_classes(world: &World) -> Vec<usize> {
+    let same = |a: &crate::world::Robot, b: &crate::world::Robot| {
+        a.a == b.a
+            && a.b == b.b
+            && a.u_max == b.u_max
+            && a.x_max == b.x_max
+            && a.position_index == b.position_index
+    };
+    (0..world.robots.len())
+        .map(|i| (0..=i).find(|&j| same(&world.robots[i], &world.robots[j])).unwrap_or(i))
+        .collect()
+}
+
+/// A robot renaming: identity except for the given pairs.
+fn map_of(n: usize, pairs: &[(usize, usize)]) -> Vec<usize> {
+    let mut map: Vec<usize> = (0..n).collect();
+    for &(from, to) in pairs {
+        map[from] = to;
+    }
+    map
 }
 
 fn part_loops(part: &HorizonPart) -> impl Iterator<Item = Lit> + '_ {

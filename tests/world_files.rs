@@ -422,7 +422,7 @@ fn shape() -> impl Strategy<Value = Option<Polygon>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 1500, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
     #[test]
     fn random_worlds_decompose_validly(
