@@ -19,6 +19,9 @@ pub struct BenchArgs {
     /// Runs per world; the median time is reported.
     #[arg(long, default_value_t = 3, value_name = "R")]
     repeat: usize,
+    /// Dynamics steps per plan step for every world (default: each world's own).
+    #[arg(long, value_name = "D")]
+    dwell: Option<usize>,
     /// Print the rows as JSON lines instead of a table.
     #[arg(long)]
     json: bool,
@@ -65,7 +68,7 @@ pub fn run(args: &BenchArgs) -> u8 {
         );
     }
     for path in &worlds {
-        let world = match super::load_world(path, None) {
+        let world = match super::load_world(path, None, args.dwell) {
             Ok(w) => w,
             Err(e) => {
                 eprintln!("error: {e}");

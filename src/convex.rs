@@ -128,7 +128,8 @@ impl Guard {
     }
 }
 
-/// A solved trajectory: per robot, states x_0..x_L and inputs u_0..u_{L−1}.
+/// A solved trajectory: per robot, states x_0..x_T and inputs u_0..u_{T−1},
+/// with T = L · dwell samples.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
     /// `states[i][t]` is robot i's state at step t.
@@ -166,7 +167,11 @@ pub struct ConvexStats {
 /// Variable layout of one LP: per robot, x_0..x_T then u_0..u_{T−1}, then (with
 /// the objective) s_0..s_{T−1} with |u| ≤ s.
 struct Layout {
+    /// Fine steps: the Boolean horizon times the dwell.
     horizon: usize,
+    /// The Boolean horizon (guards beyond it are skipped).
+    steps: usize,
+    dwell: usize,
     robots: Vec<usize>,
     offset: Vec<usize>,
     n_vars: usize,
@@ -174,7 +179,9 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(world: &World, horizon: usize, robots: &[usize], with_objective: bool) -> Layout {
+    fn new(world: &World, steps: usize, robots: &[usize], with_objective: bool) -> Layout {
+        let dwell = world.planner.dwell;
+        let horizon = steps * dwell;
         let mut offset = vec![usize::MAX; world.robots.len()];
         let mut n_vars = 0;
         for &i in robots {
@@ -187,6 +194,8 @@ impl Layout {
         }
         Layout {
             horizon,
+            steps,
+            dwell,
             robots: robots.to_vec(),
             offset,
             n_vars,
@@ -206,6 +215,10 @@ impl Layout {
     }
     fn pos(&self, world: &World, i: usize, t: usize, axis: usize) -> usize {
         self.x(world, i, t, world.robots[i].position_index[axis])
+    }
+    /// The fine samples of Boolean step t ≥ 1: the `dwell` samples ending at t·dwell.
+    fn samples(&self, t: usize) -> std::ops::RangeInclusive<usize> {
+        (t - 1) * self.dwell + 1..=t * self.dwell
     }
 }
 
@@ -324,7 +337,7 @@ fn base_rows(world: &World, layout: &Layout, free_start: bool, rows: &mut Rows) 
 }
 
 fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mut Rows) {
-    if guard.time() > layout.horizon {
+    if guard.time() > layout.steps {
         return;
     }
     let included = |i: usize| layout.offset[i] != usize::MAX;
@@ -333,17 +346,19 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
             if !included(robot) {
                 return;
             }
-            let (px, py) = (layout.pos(world, robot, t, 0), layout.pos(world, robot, t, 1));
-            for h in &world.cells[cell].inner {
-                rows.le(vec![(px, h.normal[0]), (py, h.normal[1])], h.offset, Some(g));
+            for s in layout.samples(t) {
+                let (px, py) = (layout.pos(world, robot, s, 0), layout.pos(world, robot, s, 1));
+                for h in &world.cells[cell].inner {
+                    rows.le(vec![(px, h.normal[0]), (py, h.normal[1])], h.offset, Some(g));
+                }
             }
         }
         Guard::LoopClosure { horizon, k } => {
             for &i in &layout.robots {
                 for c in 0..world.robots[i].state_dim() {
                     let terms = vec![
-                        (layout.x(world, i, horizon, c), 1.0),
-                        (layout.x(world, i, k - 1, c), -1.0),
+                        (layout.x(world, i, horizon * layout.dwell, c), 1.0),
+                        (layout.x(world, i, (k - 1) * layout.dwell, c), -1.0),
                     ];
                     rows.eq(terms, 0.0, Some(g));
                 }
@@ -361,11 +376,13 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
             }
             // sign (p_a − p_b) ≥ ε  ⇔  −sign p_a + sign p_b ≤ −ε
             let sign = if positive { 1.0 } else { -1.0 };
-            let terms = vec![
-                (layout.pos(world, a, t, axis), -sign),
-                (layout.pos(world, b, t, axis), sign),
-            ];
-            rows.le(terms, -world.epsilon, Some(g));
+            for s in layout.samples(t) {
+                let terms = vec![
+                    (layout.pos(world, a, s, axis), -sign),
+                    (layout.pos(world, b, s, axis), sign),
+                ];
+                rows.le(terms, -world.epsilon, Some(g));
+            }
         }
     }
 }
@@ -605,10 +622,15 @@ pub fn certificate(world: &World, guards: &[Guard], stats: &mut ConvexStats) -> 
 /// Steps of free run-in before a shift-invariant pattern: the pattern's first
 /// state must be reachable within the workspace, not any bounded state (a
 /// robot cannot be at full speed towards a wall it is touching).
-pub const RUN_IN_STEPS: usize = 20;
+pub const RUN_IN_SAMPLES: usize = 20;
+
+/// The run-in in Boolean steps, for the world's dwell.
+pub fn run_in_steps(world: &World) -> usize {
+    RUN_IN_SAMPLES.div_ceil(world.planner.dwell)
+}
 
 /// If the certificate does not depend on the start state — it is infeasible
-/// from any state reachable by [`RUN_IN_STEPS`] steps inside the workspace —
+/// from any state reachable by [`RUN_IN_SAMPLES`] samples inside the workspace —
 /// returns it shifted to start at step 0: a pattern that is infeasible at
 /// every time shift of at least the run-in (the dynamics are time-invariant),
 /// and at every shift when the robots start at rest (A x₀ = x₀, so that
@@ -623,7 +645,8 @@ pub fn shift_invariant_pattern(
     }
     let first = certificate.iter().map(Guard::time).min()?;
     let pattern: Vec<Guard> = certificate.iter().map(|g| g.shifted_back(first)).collect();
-    let with_run_in: Vec<Guard> = pattern.iter().map(|g| g.shifted_forward(RUN_IN_STEPS)).collect();
+    let run_in = run_in_steps(world);
+    let with_run_in: Vec<Guard> = pattern.iter().map(|g| g.shifted_forward(run_in)).collect();
     guards_infeasible(world, &with_run_in, true, stats).then_some(pattern)
 }
 

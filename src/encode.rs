@@ -125,6 +125,8 @@ pub struct Encoding<'w> {
     separation: HashMap<(usize, usize, usize), [Lit; 4]>,
     /// Pairs of cells closer than ε (by id), including (j, j).
     close_cells: Vec<(usize, usize)>,
+    /// The same pairs, for lookup.
+    close: std::collections::HashSet<(usize, usize)>,
     horizons: HashMap<usize, HorizonPart>,
     guard_of: HashMap<Lit, Guard>,
     /// Shift-invariant certificates, relative to step 0, with the first shift they hold at.
@@ -155,6 +157,7 @@ impl<'w> Encoding<'w> {
             pi: vec![vec![]; world.robots.len()],
             atom_lits: vec![],
             separation: HashMap::new(),
+            close: close_cells.iter().copied().collect(),
             close_cells,
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
@@ -257,7 +260,7 @@ impl<'w> Encoding<'w> {
             let at_rest = variant.iter().all(|g| {
                 (0..self.world.robots.len()).all(|i| !g.involves(i) || self.at_rest[i])
             });
-            let first_shift = if at_rest { 1 } else { crate::convex::RUN_IN_STEPS };
+            let first_shift = if at_rest { 1 } else { crate::convex::run_in_steps(self.world) };
             self.patterns.push((variant, first_shift));
             let p = self.patterns.len() - 1;
             for shift in first_shift..self.steps().saturating_sub(span) {
@@ -590,13 +593,45 @@ impl<'w> Encoding<'w> {
                 }
             }
         }
+        // Separations: only where the robots' cells are closer than ε, and
+        // only one of the true literals per pair and step. The others can be
+        // flipped to false without breaking a clause (they occur positively
+        // only in the at-least-one clauses), so imposing them would only make
+        // the convex program needlessly infeasible.
+        let mut cell_at = vec![vec![0; horizon + 1]; self.world.robots.len()];
+        for (i, cells) in cell_at.iter_mut().enumerate() {
+            for (t, c) in cells.iter_mut().enumerate().skip(1) {
+                *c = (0..self.world.cells.len())
+                    .find(|&j| is_true(self.pi[i][t][j]))
+                    .unwrap_or(0);
+            }
+        }
         for t in 1..=horizon {
             for a in 0..self.world.robots.len() {
                 for b in a + 1..self.world.robots.len() {
-                    for &lit in &self.separation[&(a, b, t)] {
-                        if is_true(lit) {
-                            guards.push((lit, self.guard_of[&lit]));
-                        }
+                    let (ca, cb) = (cell_at[a][t], cell_at[b][t]);
+                    if !self.close.contains(&(ca, cb)) {
+                        continue;
+                    }
+                    let (pa, pb) = (
+                        self.world.cells[ca].polygon.centroid(),
+                        self.world.cells[cb].polygon.centroid(),
+                    );
+                    // The true literal whose direction the cells' centroids favour most.
+                    let best = self.separation[&(a, b, t)]
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, &lit)| is_true(lit))
+                        .max_by(|(k1, _), (k2, _)| {
+                            let lead = |k: usize| {
+                                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                                sign * (pa[k / 2] - pb[k / 2])
+                            };
+                            lead(*k1).total_cmp(&lead(*k2))
+                        })
+                        .map(|(_, &lit)| lit);
+                    if let Some(lit) = best {
+                        guards.push((lit, self.guard_of[&lit]));
                     }
                 }
             }

@@ -64,6 +64,10 @@ struct PlanArgs {
     /// Replace every integrator-chain robot's dynamics by K integrators per axis.
     #[arg(long, value_name = "K")]
     integrators: Option<usize>,
+    /// Dynamics steps per plan step (default: the world's `planner.dwell`, else 1):
+    /// the SAT horizon then counts cell visits; X-free missions only.
+    #[arg(long, value_name = "D")]
+    dwell: Option<usize>,
 }
 
 fn main() -> ExitCode {
@@ -75,16 +79,23 @@ fn main() -> ExitCode {
 }
 
 /// Loads a world with the command-line overrides, or prints why not.
-pub(crate) fn load_world(path: &Path, integrators: Option<usize>) -> Result<World, String> {
-    let world = World::from_file(path).map_err(|e| e.to_string())?;
-    match integrators {
-        Some(k) => world.with_integrators(k).map_err(|e| e.to_string()),
-        None => Ok(world),
+pub(crate) fn load_world(
+    path: &Path,
+    integrators: Option<usize>,
+    dwell: Option<usize>,
+) -> Result<World, String> {
+    let mut world = World::from_file(path).map_err(|e| e.to_string())?;
+    if let Some(k) = integrators {
+        world = world.with_integrators(k).map_err(|e| e.to_string())?;
     }
+    if let Some(d) = dwell {
+        world = world.with_dwell(d).map_err(|e| e.to_string())?;
+    }
+    Ok(world)
 }
 
 fn run_plan(args: &PlanArgs) -> u8 {
-    let world = match load_world(&args.world, args.integrators) {
+    let world = match load_world(&args.world, args.integrators, args.dwell) {
         Ok(w) => w,
         Err(message) => {
             eprintln!("error: {message}");

@@ -60,8 +60,10 @@ pub enum Outcome {
 /// Effort and size figures of one search.
 #[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct Stats {
-    /// The last horizon tried (the plan's L when sat).
+    /// The last Boolean horizon tried (the plan's L when sat; the plan has L · dwell samples).
     pub horizon: usize,
+    /// Samples per Boolean step ([`crate::world::PlannerConfig::dwell`]).
+    pub dwell: usize,
     /// SMC iterations: SAT proposals checked by a convex program.
     pub iterations: usize,
     /// Blocking clauses learnt from certificates.
@@ -136,7 +138,10 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         .timeout
         .unwrap_or_else(|| Duration::from_secs_f64(world.planner.timeout_s));
     let max_horizon = options.max_horizon.unwrap_or(world.planner.max_horizon);
-    let mut stats = Stats::default();
+    let mut stats = Stats {
+        dwell: world.planner.dwell,
+        ..Stats::default()
+    };
     let mut convex_stats = ConvexStats::default();
     let mut sat_time = Duration::ZERO;
     let mut fraction_sum = 0.0;
@@ -195,14 +200,14 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                         Guard::LoopClosure { k, .. } => Some(k),
                         _ => None,
                     });
-                    let plan = build_plan(world, l, loop_start, traj, cells);
+                    let plan = build_plan(world, loop_start, traj, cells);
                     if let Err(problems) = verify(world, &plan) {
                         return Err(PlanError::Internal(format!(
                             "the plan at horizon {l} failed the independent re-check: {}",
                             problems.join("; ")
                         )));
                     }
-                    stats.real_variables = real_variables(world, l);
+                    stats.real_variables = real_variables(world, l * world.planner.dwell);
                     outcome = Outcome::Sat(plan);
                     break 'horizons;
                 }
@@ -275,13 +280,21 @@ fn real_variables(world: &World, l: usize) -> usize {
         .sum()
 }
 
+/// The plan in samples: Boolean step t ≥ 1 covers samples (t−1)·d+1 ..= t·d,
+/// so a loop to Boolean step k starts again at sample (k−1)·d+1.
 fn build_plan(
     world: &World,
-    horizon: usize,
     loop_start: Option<usize>,
     traj: convex::Trajectory,
-    cells: Vec<Vec<usize>>,
+    step_cells: Vec<Vec<usize>>,
 ) -> Plan {
+    let d = world.planner.dwell;
+    let horizon = traj.inputs.first().map_or(0, Vec::len);
+    let cells: Vec<Vec<usize>> = step_cells
+        .iter()
+        .map(|c| (0..=horizon).map(|s| c[s.div_ceil(d)]).collect())
+        .collect();
+    let loop_start = loop_start.map(|k| (k - 1) * d + 1);
     let robots = world
         .robots
         .iter()

@@ -100,3 +100,18 @@ pub enum Formula {
     /// `φ R ψ`
     Release(Box<Formula>, Box<Formula>),
 }
+
+impl Formula {
+    /// Whether X (next) occurs anywhere: only X-free formulas are insensitive
+    /// to stuttering (holding each step for several samples).
+    pub fn mentions_next(&self) -> bool {
+        match self {
+            Formula::True | Formula::False | Formula::Atom(_) => false,
+            Formula::Next(_) => true,
+            Formula::Not(a) => a.mentions_next(),
+            Formula::And(a, b) | Formula::Or(a, b) | Formula::Until(a, b) | Formula::Release(a, b) => {
+                a.mentions_next() || b.mentions_next()
+            }
+        }
+    }
+}

@@ -87,6 +87,7 @@ struct RawPlanner {
     max_horizon: Option<i64>,
     timeout_s: Option<f64>,
     margin: Option<f64>,
+    dwell: Option<i64>,
 }
 
 /// Builds errors for one file.
@@ -315,6 +316,16 @@ pub(crate) fn load(text: &str, file: &str, name: &str) -> Result<World, WorldErr
 
     // Planner settings.
     let planner = planner(&ctx, &raw.planner)?;
+    if planner.dwell > 1 && formula.mentions_next() {
+        return Err(ctx.err(
+            "planner.dwell",
+            format!(
+                "dwell = {} holds each plan step for several samples, which changes the meaning of X (next); \
+                 use dwell = 1 or write the mission without X",
+                planner.dwell
+            ),
+        ));
+    }
 
     // Cells.
     let obstacle_polygons: Vec<Polygon> = obstacles.iter().map(|a| a.polygon.clone()).collect();
@@ -733,6 +744,15 @@ fn planner(ctx: &Ctx, raw: &RawPlanner) -> Result<PlannerConfig, WorldError> {
             ));
         }
         config.margin = m;
+    }
+    if let Some(d) = raw.dwell {
+        if !(1..=50).contains(&d) {
+            return Err(ctx.err(
+                "planner.dwell",
+                format!("dwell = {d}; give a whole number of dynamics steps per plan step, from 1 to 50"),
+            ));
+        }
+        config.dwell = d as usize;
     }
     Ok(config)
 }

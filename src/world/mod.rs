@@ -105,6 +105,12 @@ pub struct PlannerConfig {
     pub timeout_s: f64,
     /// Planning margin δ in metres (see [`Cell::inner`]).
     pub margin: f64,
+    /// Dynamics steps per Boolean step: each region-plan step holds a robot in
+    /// its cell for `dwell` samples, so the SAT horizon counts cell visits
+    /// rather than samples. 1 is the paper's encoding; more makes long
+    /// missions far easier to solve but can lengthen plans. Needs a formula
+    /// without X (stuttering preserves X-free LTL only).
+    pub dwell: usize,
 }
 
 impl Default for PlannerConfig {
@@ -113,6 +119,7 @@ impl Default for PlannerConfig {
             max_horizon: 60,
             timeout_s: 120.0,
             margin: 0.05,
+            dwell: 1,
         }
     }
 }
@@ -243,6 +250,32 @@ impl World {
     /// Index of the region called `name`.
     pub fn region_index(&self, name: &str) -> Option<usize> {
         self.regions.iter().position(|r| r.name == name)
+    }
+
+    /// The same world with `dwell` dynamics steps per plan step (see
+    /// [`PlannerConfig::dwell`]); errors for 0 and for a formula with X.
+    pub fn with_dwell(mut self, dwell: usize) -> Result<World, WorldError> {
+        let file = self
+            .path
+            .as_ref()
+            .map_or_else(|| self.name.clone(), |p| p.display().to_string());
+        if dwell == 0 || dwell > 50 {
+            return Err(WorldError {
+                file,
+                place: "--dwell".into(),
+                message: format!("dwell = {dwell}; give a whole number of steps from 1 to 50"),
+            });
+        }
+        if dwell > 1 && self.formula.mentions_next() {
+            return Err(WorldError {
+                file,
+                place: "--dwell".into(),
+                message: "a dwell above 1 changes the meaning of X (next); use dwell 1 or a mission without X"
+                    .into(),
+            });
+        }
+        self.planner.dwell = dwell;
+        Ok(self)
     }
 
     /// The same world with every robot's integrator chain replaced by `k`

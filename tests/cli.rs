@@ -1,0 +1,1082 @@
+//! The `smcplan` binary end to end.
+//!
+//! Bad input: every kind the issue lists is refused with exit code 2, one
+//! message `error: FILE: PLACE: MESSAGE` naming the file, the place (a key
+//! path, or `line L, column C`) and the fix, and nothing written, not even a
+//! temporary file beside `--out`. Each case edits one line of [`GOOD`].
+//!
+//! Good input: the JSON answer of `--json` and `--out` (for sat, unsat and
+//! unknown), the human summary and the help texts.
+
+use serde_json::Value;
+use smcplan::report::PlanReport;
+use smcplan::World;
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A small valid world. The two robots differ in their bounds and in the
+/// order of their dynamics keys so that every line of robot `r1` is unique.
+const GOOD: &str = r#"# a small valid world that the bad-input cases edit
+[workspace]
+bounds = [0, 6, 0, 3]
+
+[[obstacle]]
+name = "o1"
+box = [1, 2, 0, 2.4]
+
+[[region]]
+name = "p1"
+box = [0, 1, 2, 3]
+
+[[region]]
+name = "goal"
+polygon = [[5, 1.5], [6, 1.5], [6, 2.5], [5, 2.5]]
+
+[[robot]]
+name = "r1"
+start = [0.5, 0.5]
+dynamics = { integrators = 2, dt = 0.5 }
+u_max = 0.2
+x_max = 1.0
+
+[[robot]]
+name = "r2"
+start = [0.5, 1.0]
+dynamics = { dt = 0.5, integrators = 2 }
+u_max = 0.3
+x_max = 1.5
+
+[mission]
+epsilon = 0.2
+formula = "F (r1 in goal) & G !(r1 in o1)"
+
+[planner]
+max_horizon = 30
+"#;
+
+/// `GOOD` with the single occurrence of `from` replaced by `to`.
+fn edit(from: &str, to: &str) -> String {
+    assert_eq!(
+        GOOD.matches(from).count(),
+        1,
+        "`{from}` must occur once in GOOD"
+    );
+    GOOD.replacen(from, to, 1)
+}
+
+/// 1-based line of the first occurrence of `needle` in `text`.
+fn line_of(text: &str, needle: &str) -> usize {
+    let at = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("`{needle}` not in the text"));
+    text[..at].matches('\n').count() + 1
+}
+
+fn shipped(file: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("worlds")
+        .join(file)
+}
+
+/// What a run of the binary did.
+struct Run {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+fn smcplan<I, S>(args: I) -> Run
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<OsStr>,
+{
+    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
+        .args(args)
+        .output()
+        .expect("the smcplan binary runs");
+    Run {
+        code: output.status.code(),
+        stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+    }
+}
+
+/// The names of the files in `dir`, sorted.
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("the temporary directory is readable")
+        .map(|e| {
+            e.expect("a readable directory entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    names.sort();
+    names
+}
+
+/// Writes `text` as a world file, runs `smcplan plan WORLD --out OUT.json`
+/// and checks the refusal: exit code 2, `error: WORLD: PLACE: ` and every
+/// one of `parts` on stderr, nothing on stdout and no file written.
+fn refused(text: &str, place: &str, parts: &[&str]) -> String {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let world = dir.path().join("bad.toml");
+    std::fs::write(&world, text).expect("the world file is written");
+    let out = dir.path().join("out.json");
+    let run = smcplan([
+        OsStr::new("plan"),
+        world.as_os_str(),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ]);
+    assert_eq!(
+        run.code,
+        Some(2),
+        "expected exit code 2 for an error at {place}; stderr: {}",
+        run.stderr
+    );
+    let prefix = format!("error: {}: {place}: ", world.display());
+    assert!(
+        run.stderr.starts_with(&prefix),
+        "expected stderr to start with `{prefix}`, got: {}",
+        run.stderr
+    );
+    for part in parts {
+        assert!(
+            run.stderr.contains(part),
+            "`{part}` not in the message: {}",
+            run.stderr
+        );
+    }
+    assert_eq!(
+        run.stderr.lines().count(),
+        1,
+        "one message expected: {}",
+        run.stderr
+    );
+    assert!(
+        run.stdout.is_empty(),
+        "nothing on stdout expected: {}",
+        run.stdout
+    );
+    assert!(
+        !out.exists(),
+        "{} was written for a bad input",
+        out.display()
+    );
+    assert_eq!(
+        files_in(dir.path()),
+        ["bad.toml"],
+        "a file was left beside --out"
+    );
+    run.stderr
+}
+
+#[test]
+fn the_base_world_is_good() {
+    let world = World::from_toml_str(GOOD, "good.toml", "good").unwrap_or_else(|e| panic!("{e}"));
+    assert!(world.warnings.is_empty(), "{:?}", world.warnings);
+    assert_eq!(world.robots.len(), 2);
+}
+
+#[test]
+fn malformed_toml() {
+    let text = edit("epsilon = 0.2", "epsilon == 0.2");
+    refused(
+        &text,
+        &format!("line {}, column 10", line_of(&text, "epsilon ==")),
+        &["extra `=`", "fix the TOML syntax here"],
+    );
+    let text = edit("name = \"o1\"", "name = \"o1");
+    refused(
+        &text,
+        &format!("line {}, column 11", line_of(&text, "name = \"o1")),
+        &["invalid basic string", "fix the TOML syntax here"],
+    );
+}
+
+#[test]
+fn wrong_type() {
+    let text = edit("u_max = 0.2", "u_max = \"fast\"");
+    refused(
+        &text,
+        &format!("line {}, column 9", line_of(&text, "u_max = \"fast\"")),
+        &["invalid type", "expected f64", "docs/world-format.md"],
+    );
+}
+
+#[test]
+fn unknown_keys() {
+    let text = edit("x_max = 1.0", "x_max = 1.0\nspeed = 2");
+    refused(
+        &text,
+        &format!("line {}, column 1", line_of(&text, "speed = 2")),
+        &[
+            "unknown field `speed`",
+            "expected one of `name`, `start`",
+            "remove the key or fix its spelling",
+        ],
+    );
+    let text = edit("max_horizon = 30", "max_horizn = 30");
+    refused(
+        &text,
+        &format!("line {}, column 1", line_of(&text, "max_horizn")),
+        &[
+            "unknown field `max_horizn`",
+            "`max_horizon`",
+            "remove the key",
+        ],
+    );
+    let text = edit("[planner]", "[planer]");
+    refused(
+        &text,
+        &format!("line {}, column 2", line_of(&text, "[planer]")),
+        &["unknown field `planer`", "`planner`", "remove the key"],
+    );
+}
+
+#[test]
+fn missing_keys() {
+    // The place of a missing key is the table it is missing from.
+    let text = edit("epsilon = 0.2\n", "");
+    refused(
+        &text,
+        &format!("line {}, column 1", line_of(&text, "[mission]")),
+        &["missing field `epsilon`", "add it"],
+    );
+    let text = edit("u_max = 0.2\n", "");
+    refused(
+        &text,
+        &format!("line {}, column 1", line_of(&text, "[[robot]]")),
+        &["missing field `u_max`", "add it"],
+    );
+    let text = edit("[workspace]\nbounds = [0, 6, 0, 3]\n", "");
+    refused(
+        &text,
+        "line 1, column 1",
+        &["missing field `workspace`", "add it"],
+    );
+}
+
+const GOAL: &str = "[[5, 1.5], [6, 1.5], [6, 2.5], [5, 2.5]]";
+
+#[test]
+fn non_convex_polygon() {
+    refused(
+        &edit(GOAL, "[[5, 1.5], [6, 1.5], [5.5, 1.8], [6, 2.5], [5, 2.5]]"),
+        "region[1].polygon",
+        &[
+            "region `goal`",
+            "not convex",
+            "at vertex 2 ([5.5, 1.8]",
+            "give a convex polygon",
+        ],
+    );
+}
+
+#[test]
+fn self_intersecting_polygon() {
+    refused(
+        &edit(
+            GOAL,
+            "[[6, 2], [5.1, 2.6], [5.4, 1.5], [5.4, 2.5], [5.1, 1.4]]",
+        ),
+        "region[1].polygon",
+        &[
+            "region `goal`",
+            "self-intersecting",
+            "list the vertices in order around the boundary",
+        ],
+    );
+}
+
+#[test]
+fn areas_outside_the_workspace() {
+    refused(
+        &edit("box = [0, 1, 2, 3]", "box = [0, 1, 2, 3.5]"),
+        "region[0].box",
+        &[
+            "region `p1` reaches outside the workspace [0, 6, 0, 3] at (1, 3.5)",
+            "move it inside or enlarge workspace.bounds",
+        ],
+    );
+    refused(
+        &edit(GOAL, "[[5, 1.5], [6.5, 1.5], [6.5, 2.5], [5, 2.5]]"),
+        "region[1].polygon",
+        &["region `goal` reaches outside the workspace"],
+    );
+    refused(
+        &edit("box = [1, 2, 0, 2.4]", "box = [1, 2, -1, 2.4]"),
+        "obstacle[0].box",
+        &["obstacle `o1` reaches outside the workspace"],
+    );
+}
+
+#[test]
+fn start_inside_an_obstacle() {
+    refused(
+        &edit("start = [0.5, 0.5]", "start = [1.5, 0.5]"),
+        "robot[0].start",
+        &[
+            "robot `r1` starts at (1.5, 0.5) inside obstacle `o1`",
+            "move the start into free space",
+        ],
+    );
+}
+
+#[test]
+fn start_outside_the_workspace() {
+    refused(
+        &edit("start = [0.5, 0.5]", "start = [6.5, 0.5]"),
+        "robot[0].start",
+        &[
+            "robot `r1` starts at (6.5, 0.5) outside the workspace",
+            "move the start inside",
+        ],
+    );
+}
+
+#[test]
+fn starts_closer_than_epsilon() {
+    refused(
+        &edit("start = [0.5, 1.0]", "start = [0.6, 0.65]"),
+        "robot[1].start",
+        &[
+            "robot `r2` starts",
+            "from robot `r1`, closer than epsilon = 0.2",
+            "move the starts at least epsilon apart or lower mission.epsilon",
+        ],
+    );
+}
+
+#[test]
+fn start_state_outside_the_robots_bounds() {
+    refused(
+        &edit("start = [0.5, 0.5]", "start_state = [0.5, 0.5, 1.5, 0]"),
+        "robot[0].start_state",
+        &[
+            "start_state[2] = 1.5 exceeds the state bound x_max = 1",
+            "lower it or raise x_max",
+        ],
+    );
+    refused(
+        &edit("start = [0.5, 0.5]", "start_state = [0.5, 0.5, 0, -1.01]"),
+        "robot[0].start_state",
+        &["start_state[3] = -1.01 exceeds the state bound x_max = 1"],
+    );
+}
+
+#[test]
+fn mismatched_a_and_b() {
+    let r1 = "dynamics = { integrators = 2, dt = 0.5 }";
+    let explicit = |a: &str, b: &str| {
+        edit(
+            r1,
+            &format!("dynamics = {{ A = {a}, B = {b}, position = [0, 1], dt = 0.5 }}"),
+        )
+    };
+    let a3 = "[[1, 0, 0.5], [0, 1, 0], [0, 0, 1]]";
+    let b3 = "[[0, 0.1], [0.5, 0], [1, 0]]";
+    // The explicit form itself is accepted when the sizes match.
+    World::from_toml_str(&explicit(a3, b3), "ok.toml", "ok").unwrap_or_else(|e| panic!("{e}"));
+    refused(
+        &explicit(a3, "[[0, 0.1], [0.5, 0]]"),
+        "robot[0].dynamics.B",
+        &[
+            "B has 2 rows but A is 3 × 3",
+            "give B one row per state (3 rows)",
+        ],
+    );
+    refused(
+        &explicit("[[1, 0, 0.5], [0, 1, 0]]", b3),
+        "robot[0].dynamics.A",
+        &["A must be square", "give 2 entries per row"],
+    );
+    refused(
+        &explicit(a3, "[[0, 0.1], [0.5], [1, 0]]"),
+        "robot[0].dynamics.B",
+        &[
+            "B's rows differ in length",
+            "give every row the same number of inputs",
+        ],
+    );
+}
+
+#[test]
+fn numbers_that_are_not_positive_and_finite() {
+    // (key as written in GOOD, its place, the name in the message)
+    let keys = [
+        ("dt = 0.5 }", "robot[0].dynamics.dt", "dt"),
+        ("u_max = 0.2", "robot[0].u_max", "u_max"),
+        ("x_max = 1.0", "robot[0].x_max", "x_max"),
+        ("epsilon = 0.2", "mission.epsilon", "epsilon"),
+    ];
+    // (as written in TOML, as printed)
+    let values = [
+        ("0", "0"),
+        ("0.0", "0"),
+        ("-0.5", "-0.5"),
+        ("nan", "NaN"),
+        ("inf", "inf"),
+        ("-inf", "-inf"),
+    ];
+    for (written, place, name) in keys {
+        let (key, rest) = written.split_once(" = ").expect("`key = value`");
+        let tail = rest.split_once(' ').map_or("", |(_, t)| t);
+        for (value, shown) in values {
+            let replaced = if tail.is_empty() {
+                format!("{key} = {value}")
+            } else {
+                format!("{key} = {value} {tail}")
+            };
+            refused(
+                &edit(written, &replaced),
+                place,
+                &[
+                    &format!("{name} must be a positive finite number, not {shown}"),
+                    "give a value > 0",
+                ],
+            );
+        }
+    }
+}
+
+#[test]
+fn duplicate_names() {
+    refused(
+        &edit("name = \"r2\"", "name = \"r1\""),
+        "robot[1].name",
+        &[
+            "`r1` is used by both robot[0] and robot[1]",
+            "rename one of them",
+        ],
+    );
+    refused(
+        &edit("name = \"goal\"", "name = \"o1\""),
+        "region[1].name",
+        &[
+            "`o1` is used by both obstacle[0] and region[1]",
+            "rename one of them",
+        ],
+    );
+}
+
+const FORMULA: &str = "formula = \"F (r1 in goal) & G !(r1 in o1)\"";
+
+fn with_formula(formula: &str) -> String {
+    edit(FORMULA, &format!("formula = \"{formula}\""))
+}
+
+#[test]
+fn formula_syntax_errors_show_the_column() {
+    refused(
+        &with_formula("F (r1 in goal) & G !(r1 in o1"),
+        "mission.formula, column 30",
+        &["the `(` at column 21 is never closed", "add a `)`"],
+    );
+    refused(
+        &with_formula("F (r1 in goal) &"),
+        "mission.formula, column 17",
+        &["expected a formula after `&`"],
+    );
+    refused(
+        &with_formula("F r1 in goal)"),
+        "mission.formula, column 13",
+        &["this `)` has no matching `(`"],
+    );
+}
+
+#[test]
+fn formula_names_an_unknown_robot() {
+    refused(
+        &with_formula("F (r3 in goal)"),
+        "mission.formula, column 4",
+        &["unknown robot `r3`", "known robots: r1, r2"],
+    );
+}
+
+#[test]
+fn formula_names_an_unknown_region() {
+    refused(
+        &with_formula("F (r1 in gaol)"),
+        "mission.formula, column 10",
+        &[
+            "unknown region or obstacle `gaol`",
+            "known regions: p1, goal",
+            "known obstacles: o1",
+        ],
+    );
+}
+
+#[test]
+fn a_count_that_can_never_hold_is_a_warning() {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let world = dir.path().join("count.toml");
+    // Satisfiable (by staying put), but the count inside can never be true.
+    std::fs::write(&world, with_formula("G !(count(all in p1) >= 5)")).expect("written");
+    let out = dir.path().join("out.json");
+    let run = smcplan([
+        OsStr::new("plan"),
+        world.as_os_str(),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ]);
+    assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
+    let warning = format!(
+        "warning: {}: `count(all in p1) >= 5` can never hold: it counts 2 robots",
+        world.display()
+    );
+    assert!(run.stderr.contains(&warning), "stderr: {}", run.stderr);
+    assert!(!run.stderr.contains("error"), "stderr: {}", run.stderr);
+    let report: Value = read_json(&out);
+    assert_eq!(report["status"], "sat");
+    let warnings = report["warnings"].as_array().expect("warnings is a list");
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().is_some_and(|w| w.contains("can never hold"))),
+        "{warnings:?}"
+    );
+}
+
+#[test]
+fn missing_world_file() {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let world = dir.path().join("no-such-world.toml");
+    let out = dir.path().join("out.json");
+    let run = smcplan([
+        OsStr::new("plan"),
+        world.as_os_str(),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ]);
+    assert_eq!(run.code, Some(2), "stderr: {}", run.stderr);
+    let prefix = format!(
+        "error: {}: file: cannot read the world file",
+        world.display()
+    );
+    assert!(run.stderr.starts_with(&prefix), "stderr: {}", run.stderr);
+    assert!(
+        run.stderr.contains("check the path"),
+        "stderr: {}",
+        run.stderr
+    );
+    assert!(!out.exists());
+}
+
+/// Runs `plan worlds/cross-2.toml --out OUT.json` with `extra` options, expecting a refusal.
+fn refused_option(extra: &[&str], part: &str) {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let out = dir.path().join("out.json");
+    let mut args = vec![
+        OsStr::new("plan").to_os_string(),
+        shipped("cross-2.toml").into_os_string(),
+        OsStr::new("--out").to_os_string(),
+        out.clone().into_os_string(),
+    ];
+    args.extend(extra.iter().map(|a| OsStr::new(a).to_os_string()));
+    let run = smcplan(&args);
+    assert_eq!(run.code, Some(2), "{extra:?}: stderr: {}", run.stderr);
+    assert!(
+        run.stderr.contains(part),
+        "{extra:?}: `{part}` not in: {}",
+        run.stderr
+    );
+    assert!(run.stdout.is_empty(), "{extra:?}: stdout: {}", run.stdout);
+    assert!(!out.exists(), "{extra:?}: the answer was written");
+    assert!(
+        files_in(dir.path()).is_empty(),
+        "{extra:?}: a file was left"
+    );
+}
+
+#[test]
+fn bad_timeout_and_horizon_options() {
+    for t in ["0", "-1", "nan", "inf"] {
+        let arg = format!("--timeout={t}");
+        refused_option(&[&arg], "give a positive number of seconds");
+    }
+    refused_option(&["--timeout", "0"], "--timeout 0");
+    refused_option(
+        &["--max-horizon", "0"],
+        "--max-horizon 0: give a horizon of at least 1",
+    );
+    refused_option(&["--integrators", "0"], "choose between 1 and 32");
+}
+
+fn read_json(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}: {text}", path.display()))
+}
+
+fn as_usize(v: &Value, what: &str) -> usize {
+    v.as_u64()
+        .unwrap_or_else(|| panic!("{what} is not a count: {v}")) as usize
+}
+
+fn numbers(v: &Value, what: &str) -> Vec<f64> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("{what} is not a list: {v}"))
+        .iter()
+        .map(|x| {
+            x.as_f64()
+                .unwrap_or_else(|| panic!("{what}: {x} is not a number"))
+        })
+        .collect()
+}
+
+fn list<'v>(v: &'v Value, what: &str) -> &'v Vec<Value> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("{what} is not a list: {v}"))
+}
+
+fn strings(v: &Value, what: &str) -> Vec<String> {
+    list(v, what)
+        .iter()
+        .map(|s| {
+            s.as_str()
+                .unwrap_or_else(|| panic!("{what}: {s} is not a string"))
+                .to_string()
+        })
+        .collect()
+}
+
+/// The keys of `stats`, as documented in the README.
+const STATS_KEYS: [&str; 15] = [
+    "horizon",
+    "iterations",
+    "certificates",
+    "shift_invariant_certificates",
+    "mean_certificate_fraction",
+    "mean_certificate_size",
+    "reachability_cuts",
+    "sat_seconds",
+    "convex_seconds",
+    "final_lp_seconds",
+    "total_seconds",
+    "lp_solves",
+    "boolean_variables",
+    "clauses",
+    "real_variables",
+];
+
+/// The parts of a report that do not depend on the status.
+fn check_common(report: &Value, world: &World) {
+    let keys: Vec<&str> = report
+        .as_object()
+        .expect("the answer is a JSON object")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    for key in [
+        "world",
+        "status",
+        "reason",
+        "horizon",
+        "loop_start",
+        "dt",
+        "robots",
+        "cells",
+        "stats",
+        "warnings",
+    ] {
+        assert!(keys.contains(&key), "no `{key}` in the answer: {keys:?}");
+    }
+    assert_eq!(report["world"], world.name.as_str());
+    assert_eq!(report["dt"].as_f64(), Some(world.robots[0].dt));
+    let stats = report["stats"].as_object().expect("stats is an object");
+    for key in STATS_KEYS {
+        assert!(
+            stats.get(key).is_some_and(Value::is_number),
+            "stats.{key} missing or not a number: {stats:?}"
+        );
+    }
+    assert_eq!(
+        list(&report["warnings"], "warnings").len(),
+        world.warnings.len()
+    );
+
+    // The cell decomposition.
+    let cells = list(&report["cells"], "cells");
+    assert_eq!(cells.len(), world.cells.len());
+    let region_names: Vec<&str> = world.regions.iter().map(|r| r.name.as_str()).collect();
+    for (id, cell) in cells.iter().enumerate() {
+        assert_eq!(as_usize(&cell["id"], "cell id"), id);
+        let polygon = list(&cell["polygon"], "cell polygon");
+        assert!(
+            polygon.len() >= 3,
+            "cell {id} has {} vertices",
+            polygon.len()
+        );
+        for v in polygon {
+            assert_eq!(numbers(v, "a vertex").len(), 2, "cell {id}: vertex {v}");
+        }
+        for label in strings(&cell["labels"], "cell labels") {
+            assert!(
+                region_names.contains(&label.as_str()),
+                "cell {id}: label {label}"
+            );
+        }
+        let neighbours: Vec<usize> = list(&cell["neighbours"], "neighbours")
+            .iter()
+            .map(|n| as_usize(n, "a neighbour"))
+            .collect();
+        assert!(
+            neighbours.contains(&id),
+            "cell {id} is not its own neighbour"
+        );
+        for &n in &neighbours {
+            assert!(n < cells.len(), "cell {id}: neighbour {n} does not exist");
+            let back = list(&cells[n]["neighbours"], "neighbours");
+            assert!(
+                back.iter().any(|b| b.as_u64() == Some(id as u64)),
+                "Adj is not symmetric between cells {id} and {n}"
+            );
+        }
+    }
+}
+
+/// Checks a sat answer against the world: sizes, consistency and the
+/// independent re-check of the plan it contains.
+fn check_sat(report: &Value, world: &World) {
+    check_common(report, world);
+    assert_eq!(report["status"], "sat");
+    assert!(report["reason"].is_null());
+    let l = as_usize(&report["horizon"], "horizon");
+    assert!(l >= 1);
+    // stats.horizon counts Boolean steps, each `dwell` dynamics steps long.
+    let dwell = report["stats"]["dwell"].as_u64().map_or(1, |d| d as usize);
+    assert_eq!(
+        as_usize(&report["stats"]["horizon"], "stats.horizon") * dwell,
+        l
+    );
+    if !report["loop_start"].is_null() {
+        let k = as_usize(&report["loop_start"], "loop_start");
+        assert!((1..=l).contains(&k), "loop start {k} outside 1..={l}");
+    }
+    let cells = list(&report["cells"], "cells");
+    let robots = list(&report["robots"], "robots");
+    assert_eq!(robots.len(), world.robots.len());
+    for (robot, rp) in world.robots.iter().zip(robots) {
+        let name = &robot.name;
+        assert_eq!(rp["name"], name.as_str());
+        let states = list(&rp["states"], "states");
+        let inputs = list(&rp["inputs"], "inputs");
+        let positions = list(&rp["positions"], "positions");
+        let cell_ids = list(&rp["cells"], "cells");
+        let labels = list(&rp["labels"], "labels");
+        assert_eq!(states.len(), l + 1, "{name}: states");
+        assert_eq!(inputs.len(), l, "{name}: inputs");
+        assert_eq!(positions.len(), l + 1, "{name}: positions");
+        assert_eq!(cell_ids.len(), l + 1, "{name}: cells");
+        assert_eq!(labels.len(), l + 1, "{name}: labels");
+        for u in inputs {
+            assert_eq!(
+                numbers(u, "an input").len(),
+                robot.input_dim(),
+                "{name}: {u}"
+            );
+        }
+        for t in 0..=l {
+            let x = numbers(&states[t], "a state");
+            assert_eq!(x.len(), robot.state_dim(), "{name}: state at {t}");
+            if t == 0 {
+                for (a, b) in x.iter().zip(robot.x0.iter()) {
+                    assert!(
+                        (a - b).abs() <= 1e-6,
+                        "{name}: x_0 = {x:?}, start {}",
+                        robot.x0
+                    );
+                }
+            }
+            let p = numbers(&positions[t], "a position");
+            assert_eq!(p, robot.position(&x), "{name}: position at {t}");
+            let c = as_usize(&cell_ids[t], "a cell id");
+            assert!(c < cells.len(), "{name}: cell {c} at {t}");
+            assert_eq!(
+                strings(&labels[t], "labels"),
+                strings(&cells[c]["labels"], "cell labels"),
+                "{name}: labels at {t} are not those of its cell {c}"
+            );
+        }
+    }
+    // The numbers as printed pass the planner's independent re-check.
+    let parsed: PlanReport = serde_json::from_value(report.clone()).expect("the answer parses");
+    let plan = parsed.plan().expect("a sat answer holds a plan");
+    if let Err(problems) = smcplan::plan::verify(world, &plan) {
+        panic!("the printed plan fails the re-check: {problems:?}");
+    }
+}
+
+#[test]
+fn json_of_a_sat_plan_printed_and_written() {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let out = dir.path().join("plan.json");
+    let world_file = shipped("cross-2.toml");
+    let run = smcplan([
+        OsStr::new("plan"),
+        world_file.as_os_str(),
+        OsStr::new("--json"),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ]);
+    assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
+    let printed: Value = serde_json::from_str(&run.stdout)
+        .unwrap_or_else(|e| panic!("stdout is not one JSON object ({e}): {}", run.stdout));
+    let world = World::from_file(&world_file).unwrap_or_else(|e| panic!("{e}"));
+    check_sat(&printed, &world);
+    let robots = list(&printed["robots"], "robots");
+    let names: Vec<&str> = robots.iter().filter_map(|r| r["name"].as_str()).collect();
+    assert_eq!(names, ["r1", "r2"]);
+    // The file holds exactly what was printed, and nothing else is left behind.
+    let written = std::fs::read_to_string(&out).expect("--out wrote the file");
+    assert_eq!(written.trim_end(), run.stdout.trim_end());
+    assert_eq!(read_json(&out), printed);
+    assert_eq!(files_in(dir.path()), ["plan.json"]);
+}
+
+#[test]
+fn json_of_unsat_is_written_too() {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let out = dir.path().join("f.json");
+    std::fs::write(&out, "stale").expect("written");
+    let world_file = shipped("unsat-walled.toml");
+    let run = smcplan([
+        OsStr::new("plan"),
+        world_file.as_os_str(),
+        OsStr::new("--json"),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ]);
+    assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
+    let printed: Value = serde_json::from_str(&run.stdout).expect("stdout is JSON");
+    let world = World::from_file(&world_file).unwrap_or_else(|e| panic!("{e}"));
+    check_common(&printed, &world);
+    assert_eq!(printed["status"], "unsat");
+    assert!(printed["reason"].is_null());
+    assert!(printed["loop_start"].is_null());
+    assert_eq!(
+        as_usize(&printed["horizon"], "horizon"),
+        world.planner.max_horizon
+    );
+    assert!(list(&printed["robots"], "robots").is_empty());
+    assert_eq!(read_json(&out), printed, "the stale file was not replaced");
+    assert_eq!(files_in(dir.path()), ["f.json"]);
+}
+
+#[test]
+fn json_of_unknown_when_the_time_runs_out() {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let out = dir.path().join("unknown.json");
+    let world_file = shipped("fig1-reach-avoid.toml");
+    let run = smcplan([
+        OsStr::new("plan"),
+        world_file.as_os_str(),
+        OsStr::new("--timeout"),
+        OsStr::new("0.001"),
+        OsStr::new("--json"),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ]);
+    assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
+    let printed: Value = serde_json::from_str(&run.stdout).expect("stdout is JSON");
+    let world = World::from_file(&world_file).unwrap_or_else(|e| panic!("{e}"));
+    check_common(&printed, &world);
+    assert_eq!(printed["status"], "unknown");
+    let reason = printed["reason"]
+        .as_str()
+        .expect("an unknown answer says why");
+    assert!(reason.contains("time budget"), "reason: {reason}");
+    assert!(list(&printed["robots"], "robots").is_empty());
+    assert_eq!(read_json(&out), printed);
+}
+
+#[test]
+fn human_summary() {
+    let run = smcplan([OsStr::new("plan"), shipped("cross-2.toml").as_os_str()]);
+    assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
+    let first = run.stdout.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("cross-2: sat, horizon L = "),
+        "first line: {first}"
+    );
+    assert!(first.contains("loop start k = "), "first line: {first}");
+    for needle in [
+        "SMC iterations",
+        "certificates learnt",
+        "Boolean variables",
+        "real variables",
+    ] {
+        assert!(
+            run.stdout.contains(needle),
+            "`{needle}` not in: {}",
+            run.stdout
+        );
+    }
+    for robot in ["r1", "r2"] {
+        assert!(
+            run.stdout
+                .lines()
+                .any(|line| line.starts_with(&format!("  {robot}: "))),
+            "no line for {robot}: {}",
+            run.stdout
+        );
+    }
+    assert!(!run.stdout.contains('{'), "the summary is not JSON");
+}
+
+#[test]
+fn help() {
+    let run = smcplan(["--help"]);
+    assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
+    for needle in ["plan", "bench", "--help", "--version"] {
+        assert!(
+            run.stdout.contains(needle),
+            "`{needle}` not in: {}",
+            run.stdout
+        );
+    }
+    let run = smcplan(["plan", "--help"]);
+    assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
+    for needle in [
+        "<WORLD>",
+        "--json",
+        "--out",
+        "--timeout",
+        "--max-horizon",
+        "--integrators",
+        "Exit codes",
+    ] {
+        assert!(
+            run.stdout.contains(needle),
+            "`{needle}` not in: {}",
+            run.stdout
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The README's world example and JSON documentation.
+
+const README: &str = include_str!("../README.md");
+
+/// The README's section headed `## {title}`, up to the next `## ` heading.
+fn readme_section(title: &str) -> &'static str {
+    let heading = format!("\n## {title}\n");
+    let start = README
+        .find(&heading)
+        .unwrap_or_else(|| panic!("no `## {title}` in the README"))
+        + 1;
+    let rest = &README[start..];
+    let end = rest[3..].find("\n## ").map_or(rest.len(), |e| e + 3);
+    &rest[..end]
+}
+
+/// The first fenced block of language `lang` in `text`.
+fn fenced(text: &'static str, lang: &str) -> &'static str {
+    let open = format!("```{lang}\n");
+    let start = text
+        .find(&open)
+        .unwrap_or_else(|| panic!("no ```{lang} block"))
+        + open.len();
+    let len = text[start..].find("```").expect("the block is closed");
+    &text[start..start + len]
+}
+
+#[test]
+fn readme_world_example_is_a_valid_world() {
+    let text = fenced(readme_section("World files"), "toml");
+    let world =
+        World::from_toml_str(text, "README.md", "example").unwrap_or_else(|e| panic!("{e}"));
+    assert!(world.warnings.is_empty(), "{:?}", world.warnings);
+    assert_eq!(world.robots.len(), 2);
+    assert_eq!(world.robots[1].state_dim(), 4);
+}
+
+fn keys(v: &Value) -> Vec<String> {
+    let mut k: Vec<String> = v
+        .as_object()
+        .unwrap_or_else(|| panic!("not an object: {v}"))
+        .keys()
+        .cloned()
+        .collect();
+    k.sort();
+    k
+}
+
+const STRIP: &str = r#"[workspace]
+bounds = [0, 3, 0, 1]
+
+[[region]]
+name = "a"
+box = [0, 1, 0, 1]
+
+[[region]]
+name = "b"
+box = [1, 2, 0, 1]
+
+[[robot]]
+name = "r1"
+start = [0.5, 0.5]
+dynamics = { integrators = 1, dt = 0.5 }
+u_max = 1
+x_max = 1
+
+[mission]
+epsilon = 0.2
+formula = "F (r1 in b)"
+"#;
+
+#[test]
+fn readme_documents_every_json_field() {
+    let section = readme_section("JSON output");
+    let example: Value =
+        serde_json::from_str(fenced(section, "json")).expect("the README's example is JSON");
+    let _: PlanReport =
+        serde_json::from_value(example.clone()).expect("the README's example is a PlanReport");
+
+    // The example is the answer for the world it describes, up to the numbers.
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let world = dir.path().join("strip.toml");
+    std::fs::write(&world, STRIP).expect("written");
+    let run = smcplan([OsStr::new("plan"), world.as_os_str(), OsStr::new("--json")]);
+    assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
+    let real: Value = serde_json::from_str(&run.stdout).expect("stdout is JSON");
+    for key in ["status", "horizon", "loop_start", "cells"] {
+        let (a, b) = (&example[key], &real[key]);
+        assert_eq!(
+            a, b,
+            "`{key}` of the README's example differs from a real answer"
+        );
+    }
+    for key in ["cells", "labels"] {
+        assert_eq!(
+            example["robots"][0][key], real["robots"][0][key],
+            "robots[0].{key}"
+        );
+    }
+
+    // Same fields as a real answer, and every one of them documented.
+    let parts = [
+        ("", &example, &real),
+        ("robots[].", &example["robots"][0], &real["robots"][0]),
+        ("cells[].", &example["cells"][0], &real["cells"][0]),
+        ("", &example["stats"], &real["stats"]),
+    ];
+    for (prefix, ex, re) in parts {
+        assert_eq!(
+            keys(ex),
+            keys(re),
+            "the README's example has other `{prefix}` fields than a real answer"
+        );
+        for key in keys(re) {
+            let row = format!("| `{prefix}{key}` |");
+            assert!(
+                section.contains(&row),
+                "the README's JSON section has no row `{row}`"
+            );
+        }
+    }
+}

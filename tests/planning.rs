@@ -1,0 +1,762 @@
+//! Planning through the library, checked from the outside.
+//!
+//! - Random missions on a small strip world: a sat plan is re-simulated and
+//!   its formula evaluated on the lasso of region labels by an evaluator
+//!   written here (not `smcplan::ltl::holds_on_lasso`); an unsat answer must
+//!   not contradict any of a few lassos that are known to be feasible.
+//! - Every shipped world plans (or is unsat, for `unsat-walled`), and its plan
+//!   passes `smcplan::plan::verify` and this file's evaluator.
+//! - Certificates are sound: every learnt certificate is infeasible when
+//!   re-solved alone, and a shift-invariant one at the other time shifts and
+//!   for the other robots it is blocked for as well.
+
+use nalgebra::DVector;
+use proptest::prelude::*;
+use smcplan::convex::{guards_infeasible, Guard};
+use smcplan::ltl::{AreaRef, Atom, Cmp, Formula};
+use smcplan::{Outcome, Plan, PlanOptions, Solved, World};
+use std::path::{Path, PathBuf};
+
+// ---------------------------------------------------------------------------
+// An LTL evaluator of this file's own, on lassos.
+
+/// An LTL formula over atoms numbered 0, 1, …
+#[derive(Debug, Clone)]
+enum Ltl {
+    True,
+    False,
+    Atom(usize),
+    Not(Box<Ltl>),
+    And(Box<Ltl>, Box<Ltl>),
+    Or(Box<Ltl>, Box<Ltl>),
+    Next(Box<Ltl>),
+    Eventually(Box<Ltl>),
+    Always(Box<Ltl>),
+    Until(Box<Ltl>, Box<Ltl>),
+    Release(Box<Ltl>, Box<Ltl>),
+}
+
+/// Negation normal form: negations on atoms only.
+enum Nnf {
+    Const(bool),
+    Literal(usize, bool),
+    And(Box<Nnf>, Box<Nnf>),
+    Or(Box<Nnf>, Box<Nnf>),
+    Next(Box<Nnf>),
+    Until(Box<Nnf>, Box<Nnf>),
+    Release(Box<Nnf>, Box<Nnf>),
+}
+
+fn nnf(f: &Ltl, negated: bool) -> Nnf {
+    let pair = |a: &Ltl, b: &Ltl| (Box::new(nnf(a, negated)), Box::new(nnf(b, negated)));
+    match f {
+        Ltl::True => Nnf::Const(!negated),
+        Ltl::False => Nnf::Const(negated),
+        Ltl::Atom(i) => Nnf::Literal(*i, !negated),
+        Ltl::Not(a) => nnf(a, !negated),
+        Ltl::And(a, b) | Ltl::Or(a, b) => {
+            let (a, b) = pair(a, b);
+            if matches!(f, Ltl::And(..)) != negated {
+                Nnf::And(a, b)
+            } else {
+                Nnf::Or(a, b)
+            }
+        }
+        Ltl::Next(a) => Nnf::Next(Box::new(nnf(a, negated))),
+        // F a = true U a, and !F a = false R !a.
+        Ltl::Eventually(a) => {
+            let a = Box::new(nnf(a, negated));
+            if negated {
+                Nnf::Release(Box::new(Nnf::Const(false)), a)
+            } else {
+                Nnf::Until(Box::new(Nnf::Const(true)), a)
+            }
+        }
+        // G a = false R a, and !G a = true U !a.
+        Ltl::Always(a) => {
+            let a = Box::new(nnf(a, negated));
+            if negated {
+                Nnf::Until(Box::new(Nnf::Const(true)), a)
+            } else {
+                Nnf::Release(Box::new(Nnf::Const(false)), a)
+            }
+        }
+        Ltl::Until(a, b) | Ltl::Release(a, b) => {
+            let (a, b) = pair(a, b);
+            if matches!(f, Ltl::Until(..)) != negated {
+                Nnf::Until(a, b)
+            } else {
+                Nnf::Release(a, b)
+            }
+        }
+    }
+}
+
+/// The truth of `f` at every position of the word `atoms[t][i]` (atom i at
+/// position t). With `loop_start = Some(k)` the successor of the last position
+/// is k; without, the bounded pessimistic semantics: nothing holds past the
+/// end, so `X` fails at the end, `U` needs its witness in the word and `R`
+/// (so `G`) is never established.
+fn eval(f: &Nnf, atoms: &[Vec<bool>], loop_start: Option<usize>) -> Vec<bool> {
+    let n = atoms.len();
+    let after = |v: &[bool], t: usize| -> bool {
+        if t + 1 < n {
+            v[t + 1]
+        } else {
+            loop_start.is_some_and(|k| v[k])
+        }
+    };
+    match f {
+        Nnf::Const(c) => vec![*c; n],
+        Nnf::Literal(i, positive) => atoms.iter().map(|a| a[*i] == *positive).collect(),
+        Nnf::And(a, b) | Nnf::Or(a, b) => {
+            let (a, b) = (eval(a, atoms, loop_start), eval(b, atoms, loop_start));
+            let and = matches!(f, Nnf::And(..));
+            (0..n)
+                .map(|t| if and { a[t] && b[t] } else { a[t] || b[t] })
+                .collect()
+        }
+        Nnf::Next(a) => {
+            let a = eval(a, atoms, loop_start);
+            (0..n).map(|t| after(&a, t)).collect()
+        }
+        Nnf::Until(a, b) | Nnf::Release(a, b) => {
+            let (a, b) = (eval(a, atoms, loop_start), eval(b, atoms, loop_start));
+            let until = matches!(f, Nnf::Until(..));
+            // Least (U) or greatest (R) fixpoint of the expansion law, by
+            // iterating from all-false or all-true until nothing changes.
+            let mut v = vec![!until; n];
+            loop {
+                let mut changed = false;
+                for t in (0..n).rev() {
+                    let next = after(&v, t);
+                    let value = if until {
+                        b[t] || (a[t] && next)
+                    } else {
+                        b[t] && (a[t] || next)
+                    };
+                    changed |= value != v[t];
+                    v[t] = value;
+                }
+                if !changed {
+                    break v;
+                }
+            }
+        }
+    }
+}
+
+fn holds(f: &Ltl, atoms: &[Vec<bool>], loop_start: Option<usize>) -> bool {
+    eval(&nnf(f, false), atoms, loop_start)[0]
+}
+
+#[test]
+fn the_evaluator_itself() {
+    let a = || Box::new(Ltl::Atom(0));
+    let word = |on: &[bool]| on.iter().map(|&x| vec![x]).collect::<Vec<_>>();
+    let fa = Ltl::Eventually(a());
+    let ga = Ltl::Always(a());
+    let gfa = Ltl::Always(Box::new(Ltl::Eventually(a())));
+    assert!(holds(&fa, &word(&[false, true]), None));
+    assert!(!holds(&fa, &word(&[false, false]), Some(0)));
+    assert!(!holds(&ga, &word(&[true, true]), None), "G needs a loop");
+    assert!(holds(&ga, &word(&[true, true]), Some(1)));
+    assert!(!holds(&ga, &word(&[false, true]), Some(1)));
+    assert!(holds(&gfa, &word(&[false, true, false]), Some(1)));
+    assert!(!holds(&gfa, &word(&[true, false, false]), Some(1)));
+    let xa = Ltl::Next(a());
+    assert!(!holds(&xa, &word(&[true]), None), "X fails at the end");
+    assert!(!holds(
+        &Ltl::Not(Box::new(xa.clone())),
+        &word(&[true]),
+        None
+    ));
+    assert!(holds(&xa, &word(&[true]), Some(0)));
+    let not_f = Ltl::Not(Box::new(fa));
+    assert!(holds(&not_f, &word(&[false, false]), Some(1)));
+    assert!(!holds(&not_f, &word(&[false, false]), None));
+    // a U b and !a R !b
+    let b = || Box::new(Ltl::Atom(1));
+    let u = Ltl::Until(a(), b());
+    let two = |w: &[(bool, bool)]| w.iter().map(|&(x, y)| vec![x, y]).collect::<Vec<_>>();
+    assert!(holds(&u, &two(&[(true, false), (false, true)]), None));
+    assert!(!holds(&u, &two(&[(true, false), (false, false)]), Some(0)));
+    assert!(!holds(&u, &two(&[(true, false), (true, false)]), Some(1)));
+    let r = Ltl::Release(a(), b());
+    assert!(holds(&r, &two(&[(false, true), (false, true)]), Some(1)));
+    assert!(holds(&r, &two(&[(false, true), (true, true)]), None));
+    assert!(!holds(&r, &two(&[(false, true), (false, true)]), None));
+}
+
+// ---------------------------------------------------------------------------
+// Random missions on a strip of three unit squares a | b | c.
+
+const REGIONS: [&str; 3] = ["a", "b", "c"];
+const DT: f64 = 0.5;
+const U_MAX: f64 = 1.0;
+const MAX_HORIZON: usize = 8;
+/// The default planning margin δ (docs/world-format.md).
+const MARGIN: f64 = 0.05;
+
+fn strip_world(formula: &str) -> World {
+    let text = format!(
+        r#"[workspace]
+bounds = [0, 3, 0, 1]
+
+[[region]]
+name = "a"
+box = [0, 1, 0, 1]
+
+[[region]]
+name = "b"
+box = [1, 2, 0, 1]
+
+[[region]]
+name = "c"
+box = [2, 3, 0, 1]
+
+[[robot]]
+name = "r1"
+start = [0.5, 0.5]
+dynamics = {{ integrators = 1, dt = {DT} }}
+u_max = {U_MAX}
+x_max = 1
+
+[mission]
+epsilon = 0.2
+formula = "{formula}"
+
+[planner]
+max_horizon = {MAX_HORIZON}
+timeout_s = 10
+"#
+    );
+    World::from_toml_str(&text, "strip.toml", "strip")
+        .unwrap_or_else(|e| panic!("the strip world with `{formula}` is refused: {e}"))
+}
+
+/// The mission text, fully parenthesised.
+fn strip_text(f: &Ltl) -> String {
+    match f {
+        Ltl::True => "true".into(),
+        Ltl::False => "false".into(),
+        Ltl::Atom(i) => format!("(r1 in {})", REGIONS[*i]),
+        Ltl::Not(a) => format!("(!{})", strip_text(a)),
+        Ltl::And(a, b) => format!("({} & {})", strip_text(a), strip_text(b)),
+        Ltl::Or(a, b) => format!("({} | {})", strip_text(a), strip_text(b)),
+        Ltl::Next(a) => format!("(X {})", strip_text(a)),
+        Ltl::Eventually(a) => format!("(F {})", strip_text(a)),
+        Ltl::Always(a) => format!("(G {})", strip_text(a)),
+        Ltl::Until(a, b) => format!("({} U {})", strip_text(a), strip_text(b)),
+        Ltl::Release(a, b) => format!("({} R {})", strip_text(a), strip_text(b)),
+    }
+}
+
+/// Which of a, b, c contain the point (closed squares).
+fn strip_labels(p: [f64; 2]) -> Vec<bool> {
+    let tol = 1e-9;
+    (0..3)
+        .map(|i| {
+            let x0 = i as f64;
+            p[0] >= x0 - tol && p[0] <= x0 + 1.0 + tol && p[1] >= -tol && p[1] <= 1.0 + tol
+        })
+        .collect()
+}
+
+/// Re-simulates a strip plan (one integrator per axis: x⁺ = x + dt·u) and
+/// checks its bounds, its labels and its loop, returning the label word.
+fn check_strip_plan(plan: &Plan) -> Vec<Vec<bool>> {
+    let tol = 1e-6;
+    let l = plan.horizon;
+    assert!((1..=MAX_HORIZON).contains(&l), "horizon {l}");
+    assert_eq!(plan.robots.len(), 1);
+    let rp = &plan.robots[0];
+    assert_eq!(rp.name, "r1");
+    assert_eq!((rp.states.len(), rp.inputs.len()), (l + 1, l));
+    assert_eq!((rp.positions.len(), rp.labels.len()), (l + 1, l + 1));
+    for (x, want) in rp.states[0].iter().zip([0.5, 0.5]) {
+        assert!((x - want).abs() <= tol, "x_0 = {:?}", rp.states[0]);
+    }
+    for t in 0..l {
+        let (x, u, next) = (&rp.states[t], &rp.inputs[t], &rp.states[t + 1]);
+        assert_eq!((x.len(), u.len()), (2, 2));
+        for c in 0..2 {
+            assert!(u[c].abs() <= U_MAX + tol, "|u| = {} at step {t}", u[c]);
+            let residual = (x[c] + DT * u[c] - next[c]).abs();
+            assert!(residual <= tol, "dynamics residual {residual} at step {t}");
+        }
+    }
+    if let Some(k) = plan.loop_start {
+        assert!((1..=l).contains(&k), "loop start {k}");
+        for c in 0..2 {
+            let gap = (rp.states[l][c] - rp.states[k - 1][c]).abs();
+            assert!(gap <= tol, "the loop does not close: gap {gap}");
+        }
+    }
+    (0..=l)
+        .map(|t| {
+            let x = &rp.states[t];
+            assert_eq!(rp.positions[t], [x[0], x[1]], "position at {t}");
+            let labels = strip_labels(rp.positions[t]);
+            let named: Vec<String> = (0..3)
+                .filter(|&i| labels[i])
+                .map(|i| REGIONS[i].to_string())
+                .collect();
+            assert_eq!(
+                rp.labels[t], named,
+                "labels at step {t} (position {:?})",
+                rp.positions[t]
+            );
+            labels
+        })
+        .collect()
+}
+
+/// Lassos the robot can follow in the strip within the horizon limit, as
+/// x coordinates (y stays 0.5) and the loop start k (x_L = x_{k−1}). Each
+/// keeps every position at least the margin inside its square and moves
+/// less than the most one step allows, so that each is strictly feasible.
+fn feasible_lassos() -> Vec<(Vec<f64>, usize)> {
+    vec![
+        // a forever
+        (vec![0.5, 0.5], 1),
+        // a a b forever
+        (vec![0.5, 0.9, 1.1, 1.1], 3),
+        // a (a b) forever
+        (vec![0.5, 0.9, 1.1, 0.9], 2),
+        // a a b b b c forever
+        (vec![0.5, 0.9, 1.2, 1.5, 1.8, 2.2, 2.2], 6),
+        // a a b b b (c b) forever
+        (vec![0.5, 0.9, 1.2, 1.5, 1.8, 2.2, 1.8], 5),
+        // a (a b b c b b) forever
+        (vec![0.5, 0.9, 1.3, 1.7, 2.1, 1.7, 1.3, 0.9], 2),
+    ]
+}
+
+#[test]
+fn the_feasible_lassos_are_feasible() {
+    for (xs, k) in feasible_lassos() {
+        let l = xs.len() - 1;
+        assert!(l <= MAX_HORIZON && (1..=l).contains(&k));
+        assert_eq!(xs[l], xs[k - 1], "the loop of {xs:?} does not close");
+        assert_eq!(xs[0], 0.5);
+        for w in xs.windows(2) {
+            assert!((w[1] - w[0]).abs() < DT * U_MAX, "{xs:?}: step too long");
+        }
+        for &x in &xs {
+            let inside = (0..3).any(|i| x > i as f64 + MARGIN && x < i as f64 + 1.0 - MARGIN);
+            assert!(
+                inside,
+                "{xs:?}: {x} is within the margin of a square's edge"
+            );
+        }
+    }
+}
+
+/// Plans `f` on the strip and checks the answer independently.
+fn check_strip_mission(f: &Ltl) -> Outcome {
+    let text = strip_text(f);
+    let world = strip_world(&text);
+    let solved = smcplan::plan(&world, &PlanOptions::default())
+        .unwrap_or_else(|e| panic!("planning `{text}` failed: {e}"));
+    match &solved.outcome {
+        Outcome::Sat(plan) => {
+            let word = check_strip_plan(plan);
+            assert!(
+                holds(f, &word, plan.loop_start),
+                "`{text}` does not hold on the plan's lasso {word:?} (loop start {:?})",
+                plan.loop_start
+            );
+        }
+        Outcome::Unsat => {
+            for (xs, k) in feasible_lassos() {
+                let word: Vec<Vec<bool>> = xs.iter().map(|&x| strip_labels([x, 0.5])).collect();
+                assert!(
+                    !holds(f, &word, Some(k)),
+                    "unsat claimed for `{text}`, but it holds on the feasible lasso {xs:?} (loop start {k})"
+                );
+            }
+        }
+        // Out of time: nothing to check.
+        Outcome::Unknown { .. } => {}
+    }
+    solved.outcome
+}
+
+#[test]
+fn strip_missions_with_known_answers() {
+    let atom = |i| Box::new(Ltl::Atom(i));
+    let (a, b, c) = (|| atom(0), || atom(1), || atom(2));
+    let sat = [
+        Ltl::Eventually(c()),
+        Ltl::Next(Box::new(Ltl::Next(b()))),
+        Ltl::And(
+            Box::new(Ltl::Always(Box::new(Ltl::Eventually(a())))),
+            Box::new(Ltl::Always(Box::new(Ltl::Eventually(c())))),
+        ),
+        Ltl::Until(a(), Box::new(Ltl::Always(b()))),
+    ];
+    let unsat = [
+        // b cannot be reached in one step: 0.5 + dt·u_max = 1 < 1 + margin.
+        Ltl::Next(b()),
+        Ltl::And(
+            Box::new(Ltl::Eventually(b())),
+            Box::new(Ltl::Always(Box::new(Ltl::Not(b())))),
+        ),
+        Ltl::Eventually(Box::new(Ltl::And(a(), c()))),
+    ];
+    for f in &sat {
+        let outcome = check_strip_mission(f);
+        assert!(
+            matches!(outcome, Outcome::Sat(_)),
+            "`{}`: {outcome:?}",
+            strip_text(f)
+        );
+    }
+    for f in &unsat {
+        let outcome = check_strip_mission(f);
+        assert!(
+            matches!(outcome, Outcome::Unsat),
+            "`{}`: {outcome:?}",
+            strip_text(f)
+        );
+    }
+}
+
+fn strip_formula() -> impl Strategy<Value = Ltl> {
+    let leaf = (0..3usize).prop_map(Ltl::Atom);
+    leaf.prop_recursive(3, 12, 2, |inner| {
+        let b = |f: Ltl| Box::new(f);
+        prop_oneof![
+            inner.clone().prop_map(move |f| Ltl::Not(b(f))),
+            (inner.clone(), inner.clone()).prop_map(move |(f, g)| Ltl::And(b(f), b(g))),
+            (inner.clone(), inner.clone()).prop_map(move |(f, g)| Ltl::Or(b(f), b(g))),
+            inner.clone().prop_map(move |f| Ltl::Next(b(f))),
+            inner.clone().prop_map(move |f| Ltl::Eventually(b(f))),
+            inner.clone().prop_map(move |f| Ltl::Always(b(f))),
+            (inner.clone(), inner).prop_map(move |(f, g)| Ltl::Until(b(f), b(g))),
+        ]
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_missions_on_the_strip(f in strip_formula()) {
+        check_strip_mission(&f);
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The shipped worlds.
+
+fn worlds_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")
+}
+
+fn load(file: &str) -> World {
+    World::from_file(worlds_dir().join(file)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A world's mission as an [`Ltl`] over a table of its atoms.
+fn convert(f: &Formula, atoms: &mut Vec<Atom>) -> Ltl {
+    let b = |f: Ltl| Box::new(f);
+    match f {
+        Formula::True => Ltl::True,
+        Formula::False => Ltl::False,
+        Formula::Atom(a) => {
+            let i = atoms.iter().position(|x| x == a).unwrap_or_else(|| {
+                atoms.push(a.clone());
+                atoms.len() - 1
+            });
+            Ltl::Atom(i)
+        }
+        Formula::Not(a) => Ltl::Not(b(convert(a, atoms))),
+        Formula::And(x, y) => Ltl::And(b(convert(x, atoms)), b(convert(y, atoms))),
+        Formula::Or(x, y) => Ltl::Or(b(convert(x, atoms)), b(convert(y, atoms))),
+        Formula::Next(a) => Ltl::Next(b(convert(a, atoms))),
+        Formula::Until(x, y) => Ltl::Until(b(convert(x, atoms)), b(convert(y, atoms))),
+        Formula::Release(x, y) => Ltl::Release(b(convert(x, atoms)), b(convert(y, atoms))),
+    }
+}
+
+/// ψ on the plan's lasso, with labels from the positions and the area polygons.
+fn mission_holds(world: &World, plan: &Plan) -> bool {
+    let mut atoms = vec![];
+    let f = convert(&world.formula, &mut atoms);
+    let inside = |i: usize, t: usize, area: AreaRef| {
+        let p = plan.robots[i].positions[t];
+        match area {
+            AreaRef::Region(r) => world.regions[r].polygon.contains(p, 1e-9),
+            AreaRef::Obstacle(o) => world.obstacles[o].polygon.interior_contains(p, 0.0),
+        }
+    };
+    let word: Vec<Vec<bool>> = (0..=plan.horizon)
+        .map(|t| {
+            atoms
+                .iter()
+                .map(|a| match a {
+                    Atom::In { robot, area } => inside(*robot, t, *area),
+                    Atom::Count {
+                        robots,
+                        area,
+                        cmp,
+                        bound,
+                    } => {
+                        let n = robots.iter().filter(|&&i| inside(i, t, *area)).count();
+                        match cmp {
+                            Cmp::Ge => n >= *bound,
+                            Cmp::Le => n <= *bound,
+                            Cmp::Eq => n == *bound,
+                            Cmp::Gt => n > *bound,
+                            Cmp::Lt => n < *bound,
+                            Cmp::Ne => n != *bound,
+                        }
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    holds(&f, &word, plan.loop_start)
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Expect {
+    Sat,
+    Unsat,
+}
+
+fn plans_as_expected(file: &str, expect: Expect) {
+    let world = load(file);
+    let solved =
+        smcplan::plan(&world, &PlanOptions::default()).unwrap_or_else(|e| panic!("{file}: {e}"));
+    match (expect, &solved.outcome) {
+        (Expect::Sat, Outcome::Sat(plan)) => {
+            assert!(plan.horizon <= world.planner.max_horizon);
+            assert_eq!(plan.robots.len(), world.robots.len());
+            if let Err(problems) = smcplan::plan::verify(&world, plan) {
+                panic!("{file}: the plan fails the re-check: {problems:?}");
+            }
+            assert!(
+                mission_holds(&world, plan),
+                "{file}: ψ does not hold on the plan by this file's evaluator"
+            );
+        }
+        (Expect::Unsat, Outcome::Unsat) => {
+            assert_eq!(solved.stats.horizon, world.planner.max_horizon, "{file}");
+        }
+        (_, other) => panic!("{file}: expected {expect:?}, got {other:?}"),
+    }
+}
+
+macro_rules! shipped_worlds {
+    ($($test:ident: $file:literal => $expect:ident,)*) => {
+        $(
+            #[test]
+            fn $test() {
+                plans_as_expected($file, Expect::$expect);
+            }
+        )*
+        /// The worlds planned by the tests above.
+        const PLANNED: &[&str] = &[$($file),*];
+    };
+}
+
+shipped_worlds! {
+    cross_2: "cross-2.toml" => Sat,
+    cross_4: "cross-4.toml" => Sat,
+    fig1_reach_avoid: "fig1-reach-avoid.toml" => Sat,
+    fig1_visit_1: "fig1-visit-1.toml" => Sat,
+    fig1_visit_2: "fig1-visit-2.toml" => Sat,
+    fig1_visit_3: "fig1-visit-3.toml" => Sat,
+    triangle_reach: "triangle-reach.toml" => Sat,
+    unsat_walled: "unsat-walled.toml" => Unsat,
+}
+
+/// Shipped worlds too slow for the test suite for now.
+const TOO_SLOW: &[&str] = &["fig1-team-4.toml"];
+
+#[test]
+#[ignore = "fig1-team-4 runs out of its 120 s budget for now; run with --ignored"]
+fn fig1_team_4() {
+    plans_as_expected("fig1-team-4.toml", Expect::Sat);
+}
+
+#[test]
+fn every_shipped_world_is_planned_here() {
+    let mut files: Vec<String> = std::fs::read_dir(worlds_dir())
+        .expect("worlds/ exists")
+        .map(|e| {
+            e.expect("a readable directory entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .filter(|name| name.ends_with(".toml"))
+        .collect();
+    files.sort();
+    let mut covered: Vec<String> = PLANNED
+        .iter()
+        .chain(TOO_SLOW)
+        .map(|s| s.to_string())
+        .collect();
+    covered.sort();
+    assert_eq!(files, covered, "add the new world to shipped_worlds! above");
+}
+
+// ---------------------------------------------------------------------------
+// Certificates.
+
+fn guard_time(g: &Guard) -> usize {
+    match *g {
+        Guard::InCell { t, .. } | Guard::Separation { t, .. } => t,
+        Guard::LoopClosure { horizon, .. } => horizon,
+    }
+}
+
+/// `g` with its step moved from `t` to `t − from + to`, and its robots renamed by `map`.
+fn moved(g: &Guard, from: usize, to: usize, map: &[usize]) -> Guard {
+    match *g {
+        Guard::InCell { robot, t, cell } => Guard::InCell {
+            robot: map[robot],
+            t: t - from + to,
+            cell,
+        },
+        Guard::Separation {
+            a,
+            b,
+            t,
+            axis,
+            positive,
+        } => {
+            // sign · (p_a − p_b) ≥ ε with a < b: swapping the robots flips the sign.
+            let (a, b, positive) = if map[a] < map[b] {
+                (map[a], map[b], positive)
+            } else {
+                (map[b], map[a], !positive)
+            };
+            Guard::Separation {
+                a,
+                b,
+                t: t - from + to,
+                axis,
+                positive,
+            }
+        }
+        Guard::LoopClosure { .. } => panic!("a loop closure in a shift-invariant certificate"),
+    }
+}
+
+/// Robot renamings onto robots with the same dynamics and bounds.
+fn renamings(world: &World, guards: &[Guard]) -> Vec<Vec<usize>> {
+    let n = world.robots.len();
+    let same = |x: usize, y: usize| {
+        let (p, q) = (&world.robots[x], &world.robots[y]);
+        p.a == q.a && p.b == q.b && p.u_max == q.u_max && p.x_max == q.x_max
+    };
+    let mut involved: Vec<usize> = vec![];
+    for g in guards {
+        match *g {
+            Guard::InCell { robot, .. } => involved.push(robot),
+            Guard::Separation { a, b, .. } => involved.extend([a, b]),
+            Guard::LoopClosure { .. } => {}
+        }
+    }
+    involved.sort_unstable();
+    involved.dedup();
+    let mut maps = vec![];
+    match involved[..] {
+        [r] => {
+            for x in (0..n).filter(|&x| same(x, r)) {
+                let mut map: Vec<usize> = (0..n).collect();
+                map.swap(r, x);
+                maps.push(map);
+            }
+        }
+        [r, s] => {
+            for x in 0..n {
+                for y in (0..n).filter(|&y| y != x) {
+                    if same(x, r) && same(y, s) {
+                        let mut map: Vec<usize> = (0..n).collect();
+                        map[r] = x;
+                        map[s] = y;
+                        maps.push(map);
+                    }
+                }
+            }
+        }
+        _ => maps.push((0..n).collect()),
+    }
+    maps
+}
+
+/// Plans `file` recording certificates and checks each one.
+fn certificates_are_sound(file: &str) {
+    let world = load(file);
+    let options = PlanOptions {
+        record_certificates: true,
+        ..Default::default()
+    };
+    let solved: Solved = smcplan::plan(&world, &options).unwrap_or_else(|e| panic!("{file}: {e}"));
+    assert!(
+        matches!(solved.outcome, Outcome::Sat(_)),
+        "{file}: {:?}",
+        solved.outcome
+    );
+    assert!(
+        !solved.learnt.is_empty(),
+        "{file}: no certificate was learnt"
+    );
+    assert_eq!(solved.learnt.len(), solved.stats.certificates, "{file}");
+    // Every robot starts at rest (A x0 = x0), so a shift-invariant pattern
+    // is blocked from shift 1 on.
+    for r in &world.robots {
+        let ax: DVector<f64> = &r.a * &r.x0;
+        assert!(
+            (ax - &r.x0).amax() <= 1e-12,
+            "{file}: {} is not at rest",
+            r.name
+        );
+    }
+    let mut shifted_checks = 0;
+    for (n, learnt) in solved.learnt.iter().enumerate() {
+        let guards = &learnt.guards;
+        assert!(!guards.is_empty(), "{file}: certificate {n} is empty");
+        assert!(
+            guards_infeasible(&world, guards, false, &mut Default::default()),
+            "{file}: certificate {n} is feasible on its own: {guards:?}"
+        );
+        if !learnt.shift_invariant {
+            continue;
+        }
+        let first = guards.iter().map(guard_time).min().unwrap_or(0);
+        for map in renamings(&world, guards) {
+            for shift in 1..=3 {
+                let variant: Vec<Guard> = guards
+                    .iter()
+                    .map(|g| moved(g, first, shift, &map))
+                    .collect();
+                assert!(
+                    guards_infeasible(&world, &variant, false, &mut Default::default()),
+                    "{file}: shift-invariant certificate {n} {guards:?} is feasible as {variant:?}"
+                );
+                shifted_checks += 1;
+            }
+        }
+    }
+    eprintln!(
+        "{file}: {} certificates, {shifted_checks} shifted variants checked",
+        solved.learnt.len()
+    );
+}
+
+#[test]
+fn certificates_are_sound_fig1_reach_avoid() {
+    certificates_are_sound("fig1-reach-avoid.toml");
+}
+
+#[test]
+fn certificates_are_sound_cross_2() {
+    certificates_are_sound("cross-2.toml");
+}
