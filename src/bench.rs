@@ -64,7 +64,20 @@ pub fn run(args: &BenchArgs) -> u8 {
     if !args.json {
         println!(
             "{:<22} {:>7} {:>3} {:>4} {:>9} {:>8} {:>8} {:>5} {:>5} {:>6} {:>9} {:>7} {:>7} {:>6}",
-            "world", "status", "L", "k", "total[s]", "SAT[s]", "LP[s]", "iter", "certs", "size%", "finalLP[s]", "ratio", "bools", "reals"
+            "world",
+            "status",
+            "L",
+            "k",
+            "total[s]",
+            "SAT[s]",
+            "LP[s]",
+            "iter",
+            "certs",
+            "size%",
+            "finalLP[s]",
+            "ratio",
+            "bools",
+            "reals"
         );
     }
     for path in &worlds {
@@ -75,7 +88,11 @@ pub fn run(args: &BenchArgs) -> u8 {
                 return super::EXIT_BAD_INPUT;
             }
         };
-        if args.filter.as_ref().is_some_and(|f| !world.name.contains(f.as_str())) {
+        if args
+            .filter
+            .as_ref()
+            .is_some_and(|f| !world.name.contains(f.as_str()))
+        {
             continue;
         }
         let options = PlanOptions {
@@ -99,7 +116,11 @@ pub fn run(args: &BenchArgs) -> u8 {
         runs.sort_by(|a, b| a.stats.total_seconds.total_cmp(&b.stats.total_seconds));
         let median = &runs[runs.len() / 2];
         let (status, loop_start, recheck) = match &median.outcome {
-            Outcome::Sat(p) => ("sat", p.loop_start, smcplan::plan::verify(&world, p).is_ok()),
+            Outcome::Sat(p) => (
+                "sat",
+                p.loop_start,
+                smcplan::plan::verify(&world, p).is_ok(),
+            ),
             Outcome::Unsat => ("unsat", None, true),
             Outcome::Unknown { .. } => ("unknown", None, true),
         };
@@ -107,7 +128,11 @@ pub fn run(args: &BenchArgs) -> u8 {
         let s = &median.stats;
         let row = Row {
             world: world.name.clone(),
-            status: if recheck { status.into() } else { "RECHECK-FAILED".into() },
+            status: if recheck {
+                status.into()
+            } else {
+                "RECHECK-FAILED".into()
+            },
             horizon: s.horizon,
             loop_start,
             median_total_seconds: s.total_seconds,

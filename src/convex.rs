@@ -104,7 +104,13 @@ impl Guard {
             } => {
                 let (a, b) = (map[a], map[b]);
                 if a < b {
-                    Guard::Separation { a, b, t, axis, positive }
+                    Guard::Separation {
+                        a,
+                        b,
+                        t,
+                        axis,
+                        positive,
+                    }
                 } else {
                     Guard::Separation {
                         a: b,
@@ -222,11 +228,14 @@ impl Layout {
     }
 }
 
+/// One row: (variable, coefficient) terms, right-hand side, and the guard it belongs to.
+type Row = (Vec<(usize, f64)>, f64, Option<usize>);
+
 /// Rows of `Ax + s = b`: equalities first (zero cone), then `a·x ≤ b` rows.
 #[derive(Default)]
 struct Rows {
-    eq: Vec<(Vec<(usize, f64)>, f64, Option<usize>)>,
-    le: Vec<(Vec<(usize, f64)>, f64, Option<usize>)>,
+    eq: Vec<Row>,
+    le: Vec<Row>,
 }
 
 impl Rows {
@@ -347,9 +356,16 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
                 return;
             }
             for s in layout.samples(t) {
-                let (px, py) = (layout.pos(world, robot, s, 0), layout.pos(world, robot, s, 1));
+                let (px, py) = (
+                    layout.pos(world, robot, s, 0),
+                    layout.pos(world, robot, s, 1),
+                );
                 for h in &world.cells[cell].inner {
-                    rows.le(vec![(px, h.normal[0]), (py, h.normal[1])], h.offset, Some(g));
+                    rows.le(
+                        vec![(px, h.normal[0]), (py, h.normal[1])],
+                        h.offset,
+                        Some(g),
+                    );
                 }
             }
         }
@@ -439,10 +455,18 @@ fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) ->
             for &i in &layout.robots {
                 let r = &world.robots[i];
                 traj.states[i] = (0..=layout.horizon)
-                    .map(|t| (0..r.state_dim()).map(|k| x[layout.x(world, i, t, k)]).collect())
+                    .map(|t| {
+                        (0..r.state_dim())
+                            .map(|k| x[layout.x(world, i, t, k)])
+                            .collect()
+                    })
                     .collect();
                 traj.inputs[i] = (0..layout.horizon)
-                    .map(|t| (0..r.input_dim()).map(|k| x[layout.u(world, i, t, k)]).collect())
+                    .map(|t| {
+                        (0..r.input_dim())
+                            .map(|k| x[layout.u(world, i, t, k)])
+                            .collect()
+                    })
                     .collect();
             }
             LpOutcome::Feasible(traj)
@@ -534,7 +558,9 @@ pub fn certificate(world: &World, guards: &[Guard], stats: &mut ConvexStats) -> 
             let own: Vec<usize> = set
                 .iter()
                 .copied()
-                .filter(|&g| !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i))
+                .filter(|&g| {
+                    !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i)
+                })
                 .collect();
             if infeasible_on(world, guards, &own, &[i], horizon_of(&own), stats) {
                 set = own;
@@ -594,7 +620,14 @@ pub fn certificate(world: &World, guards: &[Guard], stats: &mut ConvexStats) -> 
                     .map(|(&g, _)| g)
                     .collect();
                 if support.len() < set.len()
-                    && infeasible_on(world, guards, &support, &robots, horizon_of(&support), stats)
+                    && infeasible_on(
+                        world,
+                        guards,
+                        &support,
+                        &robots,
+                        horizon_of(&support),
+                        stats,
+                    )
                 {
                     set = support;
                     break;
@@ -640,7 +673,10 @@ pub fn shift_invariant_pattern(
     certificate: &[Guard],
     stats: &mut ConvexStats,
 ) -> Option<Vec<Guard>> {
-    if certificate.iter().any(|g| matches!(g, Guard::LoopClosure { .. })) {
+    if certificate
+        .iter()
+        .any(|g| matches!(g, Guard::LoopClosure { .. }))
+    {
         return None;
     }
     let first = certificate.iter().map(Guard::time).min()?;

@@ -214,7 +214,14 @@ impl<'w> Encoding<'w> {
                     self.clause(&c);
                 }
                 for (j, &lit) in lits.iter().enumerate() {
-                    self.guard_of.insert(lit, Guard::InCell { robot: i, t, cell: j });
+                    self.guard_of.insert(
+                        lit,
+                        Guard::InCell {
+                            robot: i,
+                            t,
+                            cell: j,
+                        },
+                    );
                 }
             }
             self.pi[i].push(lits);
@@ -257,10 +264,14 @@ impl<'w> Encoding<'w> {
         let span = pattern.iter().map(Guard::time).max().unwrap_or(0);
         for variant in self.robot_variants(&pattern) {
             // Shifts below the run-in need a start at rest as the history.
-            let at_rest = variant.iter().all(|g| {
-                (0..self.world.robots.len()).all(|i| !g.involves(i) || self.at_rest[i])
-            });
-            let first_shift = if at_rest { 1 } else { crate::convex::run_in_steps(self.world) };
+            let at_rest = variant
+                .iter()
+                .all(|g| (0..self.world.robots.len()).all(|i| !g.involves(i) || self.at_rest[i]));
+            let first_shift = if at_rest {
+                1
+            } else {
+                crate::convex::run_in_steps(self.world)
+            };
             self.patterns.push((variant, first_shift));
             let p = self.patterns.len() - 1;
             for shift in first_shift..self.steps().saturating_sub(span) {
@@ -285,7 +296,10 @@ impl<'w> Encoding<'w> {
         let n = self.world.robots.len();
         let class = &self.robot_class;
         let maps: Vec<Vec<usize>> = match involved[..] {
-            [a] => (0..n).filter(|&x| class[x] == class[a]).map(|x| map_of(n, &[(a, x)])).collect(),
+            [a] => (0..n)
+                .filter(|&x| class[x] == class[a])
+                .map(|x| map_of(n, &[(a, x)]))
+                .collect(),
             [a, b] => (0..n)
                 .flat_map(|x| (0..n).map(move |y| (x, y)))
                 .filter(|&(x, y)| x != y && class[x] == class[a] && class[y] == class[b])
@@ -317,7 +331,9 @@ impl<'w> Encoding<'w> {
                 let lits = self.separation.get(&(a, b, t))?;
                 Some(lits[2 * axis + usize::from(!positive)])
             }
-            Guard::LoopClosure { horizon, k } => self.horizons.get(&horizon)?.loops.get(k).copied().flatten(),
+            Guard::LoopClosure { horizon, k } => {
+                self.horizons.get(&horizon)?.loops.get(k).copied().flatten()
+            }
         }
     }
 
@@ -426,7 +442,12 @@ impl<'w> Encoding<'w> {
         let pairs = self.close_cells.clone();
         for a in 0..n {
             for b in a + 1..n {
-                let lits = [self.new_lit(), self.new_lit(), self.new_lit(), self.new_lit()];
+                let lits = [
+                    self.new_lit(),
+                    self.new_lit(),
+                    self.new_lit(),
+                    self.new_lit(),
+                ];
                 for (k, &lit) in lits.iter().enumerate() {
                     let guard = Guard::Separation {
                         a,
@@ -479,16 +500,17 @@ impl<'w> Encoding<'w> {
                     self.clause(&[off, !lk, at_l, !before]);
                 }
             }
-            self.guard_of.insert(lk, Guard::LoopClosure { horizon: l, k });
+            self.guard_of
+                .insert(lk, Guard::LoopClosure { horizon: l, k });
             loops.push(Some(lk));
             in_loop.push(il);
         }
         let loop_exists = in_loop[l];
         // [[φ]]_t for t in 0..=L+1 (L+1 stands for the loop successor).
         let n_nodes = self.nnf.nodes.len();
-        let mut v: Vec<Vec<Lit>> = vec![vec![]; n_nodes];
+        let mut v: Vec<Vec<Lit>> = Vec::with_capacity(n_nodes);
         for node in 0..n_nodes {
-            let lits: Vec<Lit> = match self.nnf.nodes[node] {
+            let mut lits: Vec<Lit> = match self.nnf.nodes[node] {
                 Node::True => vec![self.true_lit; l + 1],
                 Node::False => vec![!self.true_lit; l + 1],
                 Node::Atom(a, p) => (0..=l)
@@ -503,16 +525,16 @@ impl<'w> Encoding<'w> {
                     .collect(),
                 _ => (0..=l).map(|_| self.new_lit()).collect(),
             };
-            v[node] = lits;
             // The successor copy: true only with a loop, and then it implies
             // the value at the loop start.
             let succ = self.new_lit();
             self.clause(&[off, !succ, loop_exists]);
-            for k in 1..=l {
-                let lk = loops[k].expect("loop literal exists for 1..=L");
-                self.clause(&[off, !lk, !succ, v[node][k]]);
+            for (k, lk) in loops.iter().enumerate().skip(1) {
+                let lk = lk.expect("loop literal exists for 1..=L");
+                self.clause(&[off, !lk, !succ, lits[k]]);
             }
-            v[node].push(succ);
+            lits.push(succ);
+            v.push(lits);
         }
         for node in 0..n_nodes {
             let me = v[node].clone();
@@ -563,7 +585,8 @@ impl<'w> Encoding<'w> {
         }
         let root = v[self.nnf.root][0];
         self.clause(&[off, root]);
-        self.horizons.insert(horizon, HorizonPart { active: act, loops });
+        self.horizons
+            .insert(horizon, HorizonPart { active: act, loops });
     }
 
     /// Solves at horizon L (which must have been added). `Ok(Some(guards))`
@@ -598,18 +621,23 @@ impl<'w> Encoding<'w> {
         // flipped to false without breaking a clause (they occur positively
         // only in the at-least-one clauses), so imposing them would only make
         // the convex program needlessly infeasible.
-        let mut cell_at = vec![vec![0; horizon + 1]; self.world.robots.len()];
-        for (i, cells) in cell_at.iter_mut().enumerate() {
-            for (t, c) in cells.iter_mut().enumerate().skip(1) {
-                *c = (0..self.world.cells.len())
-                    .find(|&j| is_true(self.pi[i][t][j]))
-                    .unwrap_or(0);
-            }
-        }
-        for t in 1..=horizon {
-            for a in 0..self.world.robots.len() {
-                for b in a + 1..self.world.robots.len() {
-                    let (ca, cb) = (cell_at[a][t], cell_at[b][t]);
+        let n = self.world.robots.len();
+        // cell_at[t][i]: robot i's cell at step t in this model.
+        let cell_at: Vec<Vec<usize>> = (0..=horizon)
+            .map(|t| {
+                (0..n)
+                    .map(|i| {
+                        (0..self.world.cells.len())
+                            .find(|&j| is_true(self.pi[i][t][j]))
+                            .unwrap_or(0)
+                    })
+                    .collect()
+            })
+            .collect();
+        for (t, cells) in cell_at.iter().enumerate().skip(1) {
+            for a in 0..n {
+                for b in a + 1..n {
+                    let (ca, cb) = (cells[a], cells[b]);
                     if !self.close.contains(&(ca, cb)) {
                         continue;
                     }
@@ -624,7 +652,7 @@ impl<'w> Encoding<'w> {
                         .filter(|(_, &lit)| is_true(lit))
                         .max_by(|(k1, _), (k2, _)| {
                             let lead = |k: usize| {
-                                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                                let sign = if k.is_multiple_of(2) { 1.0 } else { -1.0 };
                                 sign * (pa[k / 2] - pb[k / 2])
                             };
                             lead(*k1).total_cmp(&lead(*k2))
@@ -724,7 +752,11 @@ fn robot_classes(world: &World) -> Vec<usize> {
             && a.position_index == b.position_index
     };
     (0..world.robots.len())
-        .map(|i| (0..=i).find(|&j| same(&world.robots[i], &world.robots[j])).unwrap_or(i))
+        .map(|i| {
+            (0..=i)
+                .find(|&j| same(&world.robots[i], &world.robots[j]))
+                .unwrap_or(i)
+        })
         .collect()
 }
 

@@ -172,13 +172,15 @@ fn print_summary(world: &World, solved: &smcplan::Solved) {
     let s = &solved.stats;
     match &solved.outcome {
         Outcome::Sat(plan) => {
-            let k = plan.loop_start.map_or("none".to_string(), |k| k.to_string());
-            println!("{}: sat, horizon L = {}, loop start k = {k}", world.name, plan.horizon);
+            let k = plan
+                .loop_start
+                .map_or("none".to_string(), |k| k.to_string());
+            println!(
+                "{}: sat, horizon L = {}, loop start k = {k}",
+                world.name, plan.horizon
+            );
         }
-        Outcome::Unsat => println!(
-            "{}: unsat, no plan up to horizon {}",
-            world.name, s.horizon
-        ),
+        Outcome::Unsat => println!("{}: unsat, no plan up to horizon {}", world.name, s.horizon),
         Outcome::Unknown { reason } => println!("{}: unknown ({reason})", world.name),
     }
     println!(
@@ -218,11 +220,19 @@ fn describe_path(rp: &smcplan::plan::RobotPlan) -> String {
         } else {
             format!(" ({})", rp.labels[t].join(","))
         };
-        let dwell = if n > 1 { format!(" ×{n}") } else { String::new() };
+        let dwell = if n > 1 {
+            format!(" ×{n}")
+        } else {
+            String::new()
+        };
         parts.push(format!("c{}{labels}{dwell}", rp.cells[t]));
         t += n;
     }
     let last = rp.positions.last().copied().unwrap_or([0.0, 0.0]);
-    format!("{}; ends at ({:.2}, {:.2})", parts.join(" → "), last[0], last[1])
+    format!(
+        "{}; ends at ({:.2}, {:.2})",
+        parts.join(" → "),
+        last[0],
+        last[1]
+    )
 }
-

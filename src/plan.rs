@@ -65,7 +65,10 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
     for (i, (robot, rp)) in world.robots.iter().zip(&plan.robots).enumerate() {
         let name = &robot.name;
         if rp.name != *name {
-            problems.push(format!("robot {i} is named {} in the plan, {name} in the world", rp.name));
+            problems.push(format!(
+                "robot {i} is named {} in the plan, {name} in the world",
+                rp.name
+            ));
         }
         let (n, m) = (robot.state_dim(), robot.input_dim());
         if rp.states.len() != l + 1
@@ -75,12 +78,18 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
             || rp.states.iter().any(|x| x.len() != n)
             || rp.inputs.iter().any(|u| u.len() != m)
         {
-            problems.push(format!("{name}: the plan's arrays do not have the sizes of horizon {l}"));
+            problems.push(format!(
+                "{name}: the plan's arrays do not have the sizes of horizon {l}"
+            ));
             continue;
         }
-        let dist0 = (0..n).map(|k| (rp.states[0][k] - robot.x0[k]).abs()).fold(0.0, f64::max);
+        let dist0 = (0..n)
+            .map(|k| (rp.states[0][k] - robot.x0[k]).abs())
+            .fold(0.0, f64::max);
         if dist0 > TOLERANCE {
-            problems.push(format!("{name}: x_0 differs from the start state by {dist0:.2e}"));
+            problems.push(format!(
+                "{name}: x_0 differs from the start state by {dist0:.2e}"
+            ));
         }
         for t in 0..l {
             for k in 0..n {
@@ -101,20 +110,28 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
             }
             for (c, u) in rp.inputs[t].iter().enumerate() {
                 if u.abs() > robot.u_max + TOLERANCE {
-                    problems.push(format!("{name}: |u[{c}]| = {:.4} > u_max at step {t}", u.abs()));
+                    problems.push(format!(
+                        "{name}: |u[{c}]| = {:.4} > u_max at step {t}",
+                        u.abs()
+                    ));
                 }
             }
         }
         for (t, x) in rp.states.iter().enumerate() {
             for (k, v) in x.iter().enumerate() {
                 if !robot.position_index.contains(&k) && v.abs() > robot.x_max + TOLERANCE {
-                    problems.push(format!("{name}: |x[{k}]| = {:.4} > x_max at step {t}", v.abs()));
+                    problems.push(format!(
+                        "{name}: |x[{k}]| = {:.4} > x_max at step {t}",
+                        v.abs()
+                    ));
                 }
             }
             let p = robot.position(x);
             let listed = rp.positions[t];
             if (p[0] - listed[0]).abs() > TOLERANCE || (p[1] - listed[1]).abs() > TOLERANCE {
-                problems.push(format!("{name}: listed position differs from the state at step {t}"));
+                problems.push(format!(
+                    "{name}: listed position differs from the state at step {t}"
+                ));
             }
             let Some(cell) = world.cells.get(rp.cells[t]) else {
                 problems.push(format!("{name}: unknown cell {} at step {t}", rp.cells[t]));
@@ -132,8 +149,15 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
                     world.obstacles[o].name
                 ));
             }
-            if t > 0 && !world.cells[rp.cells[t - 1]].neighbours.contains(&rp.cells[t]) {
-                problems.push(format!("{name}: cells at steps {} and {t} are not adjacent", t - 1));
+            if t > 0
+                && !world.cells[rp.cells[t - 1]]
+                    .neighbours
+                    .contains(&rp.cells[t])
+            {
+                problems.push(format!(
+                    "{name}: cells at steps {} and {t} are not adjacent",
+                    t - 1
+                ));
             }
         }
         if let Some(k) = plan.loop_start.filter(|&k| k >= 1 && k <= l) {
@@ -141,7 +165,9 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
                 .map(|c| (rp.states[l][c] - rp.states[k - 1][c]).abs())
                 .fold(0.0, f64::max);
             if gap > TOLERANCE {
-                problems.push(format!("{name}: the loop does not close: |x_L − x_(k−1)| = {gap:.2e}"));
+                problems.push(format!(
+                    "{name}: the loop does not close: |x_L − x_(k−1)| = {gap:.2e}"
+                ));
             }
         }
     }
@@ -181,7 +207,9 @@ pub fn formula_holds(world: &World, plan: &Plan) -> bool {
         .collect();
     let inside = |i: usize, t: usize, area: AreaRef| match area {
         AreaRef::Region(r) => labels[i][t].contains(&r),
-        AreaRef::Obstacle(o) => world.obstacles[o].polygon.interior_contains(plan.robots[i].positions[t], 0.0),
+        AreaRef::Obstacle(o) => world.obstacles[o]
+            .polygon
+            .interior_contains(plan.robots[i].positions[t], 0.0),
     };
     let mut atom = |t: usize, a: &Atom| match a {
         Atom::In { robot, area } => inside(*robot, t, *area),
@@ -190,7 +218,10 @@ pub fn formula_holds(world: &World, plan: &Plan) -> bool {
             area,
             cmp,
             bound,
-        } => cmp.holds(robots.iter().filter(|&&i| inside(i, t, *area)).count(), *bound),
+        } => cmp.holds(
+            robots.iter().filter(|&&i| inside(i, t, *area)).count(),
+            *bound,
+        ),
     };
     holds_on_lasso(&world.formula, plan.horizon + 1, plan.loop_start, &mut atom)
 }

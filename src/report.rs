@@ -28,7 +28,7 @@ pub struct PlanReport {
     pub status: String,
     /// Why the answer is unknown, when it is.
     pub reason: Option<String>,
-    /// Horizon L of the plan (or the last one tried).
+    /// Horizon of the plan in samples (or of the last one tried): Boolean steps × dwell.
     pub horizon: usize,
     /// Loop start k, or null.
     pub loop_start: Option<usize>,
@@ -56,7 +56,7 @@ impl PlanReport {
             world: world.name.clone(),
             status: status.into(),
             reason,
-            horizon: plan.map_or(solved.stats.horizon, |p| p.horizon),
+            horizon: plan.map_or(solved.stats.horizon * solved.stats.dwell, |p| p.horizon),
             loop_start: plan.and_then(|p| p.loop_start),
             dt: world.robots.first().map_or(0.0, |r| r.dt),
             robots: plan.map(|p| p.robots.clone()).unwrap_or_default(),
@@ -90,7 +90,11 @@ pub fn cells(world: &World) -> Vec<CellReport> {
         .map(|c| CellReport {
             id: c.id,
             polygon: c.polygon.vertices.clone(),
-            labels: c.labels.iter().map(|&r| world.regions[r].name.clone()).collect(),
+            labels: c
+                .labels
+                .iter()
+                .map(|&r| world.regions[r].name.clone())
+                .collect(),
             neighbours: c.neighbours.clone(),
         })
         .collect()

@@ -154,7 +154,11 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
     let mut learnt = vec![];
 
     let stopped = |stats: &Stats| -> Option<String> {
-        if options.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) {
+        if options
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
+        {
             return Some(format!("interrupted at horizon {}", stats.horizon));
         }
         if start.elapsed() > timeout {
@@ -374,7 +378,13 @@ impl ReachabilityCuts {
         }
     }
 
-    fn extend_to(&mut self, l: usize, enc: &mut Encoding, convex: &mut ConvexStats, stats: &mut Stats) {
+    fn extend_to(
+        &mut self,
+        l: usize,
+        enc: &mut Encoding,
+        convex: &mut ConvexStats,
+        stats: &mut Stats,
+    ) {
         if !self.enabled {
             return;
         }
@@ -387,7 +397,11 @@ impl ReachabilityCuts {
                     if self.reached[i][j] || self.hops[i][j] > t {
                         continue;
                     }
-                    let guard = [Guard::InCell { robot: i, t, cell: j }];
+                    let guard = [Guard::InCell {
+                        robot: i,
+                        t,
+                        cell: j,
+                    }];
                     let query = convex::Query {
                         horizon: t,
                         robots: &[i],

@@ -109,9 +109,10 @@ impl Formula {
             Formula::True | Formula::False | Formula::Atom(_) => false,
             Formula::Next(_) => true,
             Formula::Not(a) => a.mentions_next(),
-            Formula::And(a, b) | Formula::Or(a, b) | Formula::Until(a, b) | Formula::Release(a, b) => {
-                a.mentions_next() || b.mentions_next()
-            }
+            Formula::And(a, b)
+            | Formula::Or(a, b)
+            | Formula::Until(a, b)
+            | Formula::Release(a, b) => a.mentions_next() || b.mentions_next(),
         }
     }
 }

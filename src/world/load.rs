@@ -808,7 +808,7 @@ fn check_starts(ctx: &Ctx, world: &World, raw: &[RawRobot]) -> Result<(), WorldE
                 return Err(ctx.err(
                     place,
                     format!(
-                        "robot `{name}` starts {d} (∞-norm) from robot `{}`, closer than epsilon = {}; \
+                        "robot `{name}` starts {d:.3} (∞-norm) from robot `{}`, closer than epsilon = {}; \
                          move the starts at least epsilon apart or lower mission.epsilon",
                         world.robots[j].name, world.epsilon
                     ),

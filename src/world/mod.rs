@@ -294,7 +294,7 @@ impl World {
         if !(1..=dynamics::MAX_INTEGRATORS).contains(&k) {
             return Err(WorldError {
                 file,
-                place: "integrators".to_string(),
+                place: "--integrators".to_string(),
                 message: format!(
                     "{k} integrators requested; choose between 1 and {}",
                     dynamics::MAX_INTEGRATORS
