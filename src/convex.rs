@@ -542,33 +542,19 @@ fn infeasible_on(
     !matches!(solve(world, &query, stats), LpOutcome::Feasible(_))
 }
 
-/// Given guards whose constraints are infeasible together, returns a small
-/// subset (indices into `guards`) that is still infeasible: an irreducible
-/// set, found by decomposition per robot, the shortest infeasible window of
-/// time, the Farkas ray's support and a deletion filter.
-pub fn certificate(world: &World, guards: &[Guard], stats: &mut ConvexStats) -> Vec<usize> {
-    let n_robots = world.robots.len();
+/// Given guards `set` (indices into `guards`) that are infeasible together
+/// over `robots`, returns a small subset that is still infeasible: an
+/// irreducible set, found by the shortest infeasible window of time, the
+/// Farkas ray's support and a deletion filter. (The caller decomposes by
+/// robot first: a robot's own guards, over that robot alone.)
+pub fn certificate(
+    world: &World,
+    guards: &[Guard],
+    set: Vec<usize>,
+    robots: Vec<usize>,
+    stats: &mut ConvexStats,
+) -> Vec<usize> {
     let horizon_of = |set: &[usize]| set.iter().map(|&g| guards[g].time()).max().unwrap_or(0);
-    // 1. Decomposition: one robot alone, with only its own guards. Infeasible
-    // for one robot means infeasible for the team.
-    let mut set: Vec<usize> = (0..guards.len()).collect();
-    let mut robots: Vec<usize> = (0..n_robots).collect();
-    if n_robots > 1 {
-        for i in 0..n_robots {
-            let own: Vec<usize> = set
-                .iter()
-                .copied()
-                .filter(|&g| {
-                    !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i)
-                })
-                .collect();
-            if infeasible_on(world, guards, &own, &[i], horizon_of(&own), stats) {
-                set = own;
-                robots = vec![i];
-                break;
-            }
-        }
-    }
     // 2. The shortest infeasible window of steps: first the last step kept
     // (infeasibility grows with it: a longer prefix only adds rows), then the
     // first (it shrinks as earlier guards are dropped), both by bisection.

@@ -138,20 +138,22 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         .timeout
         .unwrap_or_else(|| Duration::from_secs_f64(world.planner.timeout_s));
     let max_horizon = options.max_horizon.unwrap_or(world.planner.max_horizon);
-    let mut stats = Stats {
-        dwell: world.planner.dwell,
-        ..Stats::default()
+    let mut search = Search {
+        world,
+        options,
+        enc: Encoding::new(world),
+        stats: Stats {
+            dwell: world.planner.dwell,
+            ..Stats::default()
+        },
+        convex: ConvexStats::default(),
+        incomplete: false,
+        learnt: vec![],
+        fraction_sum: 0.0,
+        size_sum: 0,
     };
-    let mut convex_stats = ConvexStats::default();
-    let mut sat_time = Duration::ZERO;
-    let mut fraction_sum = 0.0;
-    let mut size_sum = 0usize;
-    let mut enc = Encoding::new(world);
     let mut cuts = ReachabilityCuts::new(world, !options.no_reachability_cuts);
-    // Whether a proposal was blocked without a confirmed certificate; then
-    // "unsat" is not a proof and is reported as unknown.
-    let mut incomplete = false;
-    let mut learnt = vec![];
+    let mut sat_time = Duration::ZERO;
 
     let stopped = |stats: &Stats| -> Option<String> {
         if options
@@ -171,35 +173,60 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         None
     };
 
+    let all: Vec<usize> = (0..world.robots.len()).collect();
     let mut outcome = Outcome::Unsat;
     'horizons: for l in 1..=max_horizon {
-        stats.horizon = l;
-        enc.add_horizon(l);
-        cuts.extend_to(l, &mut enc, &mut convex_stats, &mut stats);
+        search.stats.horizon = l;
+        search.enc.add_horizon(l);
+        cuts.extend_to(l, &mut search.enc, &mut search.convex, &mut search.stats);
         loop {
-            if let Some(reason) = stopped(&stats) {
+            if let Some(reason) = stopped(&search.stats) {
                 outcome = Outcome::Unknown { reason };
                 break 'horizons;
             }
             let t0 = Instant::now();
-            let proposal = enc.solve(l).map_err(PlanError::Internal)?;
+            let proposal = search.enc.solve(l).map_err(PlanError::Internal)?;
             sat_time += t0.elapsed();
             let Some(guard_lits) = proposal else {
                 continue 'horizons;
             };
-            stats.iterations += 1;
+            search.stats.iterations += 1;
             let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
-            let robots: Vec<usize> = (0..world.robots.len()).collect();
+            // Each robot alone first: small programs, and one certificate per
+            // robot that cannot follow its own part of the proposal.
+            let mut blocked = false;
+            if world.robots.len() > 1 {
+                for i in 0..world.robots.len() {
+                    let own: Vec<usize> = (0..guards.len())
+                        .filter(|&g| !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i))
+                        .collect();
+                    let chosen: Vec<Guard> = own.iter().map(|&g| guards[g]).collect();
+                    let query = convex::Query {
+                        horizon: l,
+                        robots: &[i],
+                        guards: &chosen,
+                        objective: false,
+                        free_start: false,
+                    };
+                    if !matches!(convex::solve(world, &query, &mut search.convex), LpOutcome::Feasible(_)) {
+                        search.learn(l, &guard_lits, &guards, own, vec![i]);
+                        blocked = true;
+                    }
+                }
+            }
+            if blocked {
+                continue;
+            }
             let query = convex::Query {
                 horizon: l,
-                robots: &robots,
+                robots: &all,
                 guards: &guards,
                 objective: true,
                 free_start: false,
             };
-            match convex::solve(world, &query, &mut convex_stats) {
+            match convex::solve(world, &query, &mut search.convex) {
                 LpOutcome::Feasible(traj) => {
-                    let cells = enc.cells_in_model(&guard_lits, l);
+                    let cells = search.enc.cells_in_model(&guard_lits, l);
                     let loop_start = guards.iter().find_map(|g| match *g {
                         Guard::LoopClosure { k, .. } => Some(k),
                         _ => None,
@@ -211,46 +238,26 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                             problems.join("; ")
                         )));
                     }
-                    stats.real_variables = real_variables(world, l * world.planner.dwell);
+                    search.stats.real_variables = real_variables(world, l * world.planner.dwell);
                     outcome = Outcome::Sat(plan);
                     break 'horizons;
                 }
                 LpOutcome::Infeasible { .. } | LpOutcome::Failed(_) => {
-                    let cert = convex::certificate(world, &guards, &mut convex_stats);
-                    let cert_guards: Vec<Guard> = cert.iter().map(|&g| guards[g]).collect();
-                    let mut shift_invariant = false;
-                    if !convex::guards_infeasible(world, &cert_guards, false, &mut convex_stats) {
-                        // Numerical trouble: block the whole proposal, and stop
-                        // claiming completeness.
-                        incomplete = true;
-                        let lits: Vec<_> = guard_lits.iter().map(|&(lit, _)| lit).collect();
-                        enc.block(&lits);
-                    } else if let Some(pattern) =
-                        convex::shift_invariant_pattern(world, &cert_guards, &mut convex_stats)
-                    {
-                        shift_invariant = true;
-                        stats.shift_invariant_certificates += 1;
-                        enc.add_pattern(pattern);
-                    } else {
-                        let lits: Vec<_> = cert.iter().map(|&g| guard_lits[g].0).collect();
-                        enc.block(&lits);
-                    }
-                    if std::env::var_os("SMCPLAN_TRACE").is_some() {
-                        eprintln!("L={l} shift-invariant {shift_invariant} cert {cert_guards:?}");
-                    }
-                    if options.record_certificates {
-                        learnt.push(Learnt {
-                            guards: cert_guards,
-                            shift_invariant,
-                        });
-                    }
-                    stats.certificates += 1;
-                    size_sum += cert.len();
-                    fraction_sum += cert.len() as f64 / guards.len().max(1) as f64;
+                    search.learn(l, &guard_lits, &guards, (0..guards.len()).collect(), all.clone());
                 }
             }
         }
     }
+    let Search {
+        enc,
+        mut stats,
+        convex,
+        incomplete,
+        learnt,
+        fraction_sum,
+        size_sum,
+        ..
+    } = search;
     if matches!(outcome, Outcome::Unsat) && incomplete {
         outcome = Outcome::Unknown {
             reason: "numerical trouble in the convex solver: some proposals were blocked without a confirmed certificate"
@@ -265,15 +272,74 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
     stats.boolean_variables = size.variables;
     stats.clauses = size.clauses;
     stats.sat_seconds = sat_time.as_secs_f64();
-    stats.convex_seconds = convex_stats.time.as_secs_f64();
-    stats.final_lp_seconds = convex_stats.final_lp_time.as_secs_f64();
-    stats.lp_solves = convex_stats.solves;
+    stats.convex_seconds = convex.time.as_secs_f64();
+    stats.final_lp_seconds = convex.final_lp_time.as_secs_f64();
+    stats.lp_solves = convex.solves;
     stats.total_seconds = start.elapsed().as_secs_f64();
     Ok(Solved {
         outcome,
         stats,
         learnt,
     })
+}
+
+/// The state of one search that learning touches.
+struct Search<'w, 'o> {
+    world: &'w World,
+    options: &'o PlanOptions,
+    enc: Encoding<'w>,
+    stats: Stats,
+    convex: ConvexStats,
+    /// Whether a proposal was blocked without a confirmed certificate; then
+    /// "unsat" is not a proof and is reported as unknown.
+    incomplete: bool,
+    learnt: Vec<Learnt>,
+    fraction_sum: f64,
+    size_sum: usize,
+}
+
+impl Search<'_, '_> {
+    /// Learns why the guards `set` (indices into `guards`), over `robots`, are
+    /// infeasible: a certificate, blocked at every time shift and for every
+    /// like robot when it does not depend on the start state.
+    fn learn(
+        &mut self,
+        l: usize,
+        guard_lits: &[(varisat::Lit, Guard)],
+        guards: &[Guard],
+        set: Vec<usize>,
+        robots: Vec<usize>,
+    ) {
+        let world = self.world;
+        let cert = convex::certificate(world, guards, set, robots, &mut self.convex);
+        let cert_guards: Vec<Guard> = cert.iter().map(|&g| guards[g]).collect();
+        let mut shift_invariant = false;
+        if !convex::guards_infeasible(world, &cert_guards, false, &mut self.convex) {
+            // Numerical trouble: block the whole proposal, and stop claiming completeness.
+            self.incomplete = true;
+            let lits: Vec<_> = guard_lits.iter().map(|&(lit, _)| lit).collect();
+            self.enc.block(&lits);
+        } else if let Some(pattern) = convex::shift_invariant_pattern(world, &cert_guards, &mut self.convex) {
+            shift_invariant = true;
+            self.stats.shift_invariant_certificates += 1;
+            self.enc.add_pattern(pattern);
+        } else {
+            let lits: Vec<_> = cert.iter().map(|&g| guard_lits[g].0).collect();
+            self.enc.block(&lits);
+        }
+        if std::env::var_os("SMCPLAN_TRACE").is_some() {
+            eprintln!("L={l} shift-invariant {shift_invariant} cert {cert_guards:?}");
+        }
+        if self.options.record_certificates {
+            self.learnt.push(Learnt {
+                guards: cert_guards,
+                shift_invariant,
+            });
+        }
+        self.stats.certificates += 1;
+        self.size_sum += cert.len();
+        self.fraction_sum += cert.len() as f64 / guards.len().max(1) as f64;
+    }
 }
 
 fn real_variables(world: &World, l: usize) -> usize {
