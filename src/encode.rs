@@ -104,6 +104,10 @@ pub struct EncodingSize {
     pub clauses: usize,
 }
 
+/// Scores of the four separation literals [x+, x−, y+, y−] of a pair of robots
+/// (a < b) at a step, keyed by (a, b, t): higher is preferred.
+pub type SeparationHints = HashMap<(usize, usize, usize), [f64; 4]>;
+
 /// The per-horizon part: activation literal and loop selectors.
 struct HorizonPart {
     active: Lit,
@@ -591,10 +595,21 @@ impl<'w> Encoding<'w> {
 
     /// Solves at horizon L (which must have been added). `Ok(Some(guards))`
     /// gives the guard literals true in the model, with their meaning.
-    pub fn solve(&mut self, horizon: usize) -> Result<Option<Vec<(Lit, Guard)>>, String> {
+    ///
+    /// `assumptions` are held true for this call. `hints` scores the four
+    /// separation literals of a pair (a, b) at step t ([x+, x−, y+, y−]): of
+    /// the true ones, the best scored is imposed; without a hint the cells'
+    /// centroids decide.
+    pub fn solve(
+        &mut self,
+        horizon: usize,
+        assumptions: &[Lit],
+        hints: &SeparationHints,
+    ) -> Result<Option<Vec<(Lit, Guard)>>, String> {
         let part = &self.horizons[&horizon];
-        let active = part.active;
-        self.solver.assume(&[active]);
+        let mut assumed = vec![part.active];
+        assumed.extend_from_slice(assumptions);
+        self.solver.assume(&assumed);
         let sat = self.solver.solve().map_err(|e| format!("varisat: {e}"))?;
         if !sat {
             return Ok(None);
@@ -645,18 +660,21 @@ impl<'w> Encoding<'w> {
                         self.world.cells[ca].polygon.centroid(),
                         self.world.cells[cb].polygon.centroid(),
                     );
-                    // The true literal whose direction the cells' centroids favour most.
+                    // The true literal whose direction the hint, or else the
+                    // cells' centroids, favour most.
+                    let hint = hints.get(&(a, b, t));
+                    let lead = |k: usize| match hint {
+                        Some(scores) => scores[k],
+                        None => {
+                            let sign = if k.is_multiple_of(2) { 1.0 } else { -1.0 };
+                            sign * (pa[k / 2] - pb[k / 2])
+                        }
+                    };
                     let best = self.separation[&(a, b, t)]
                         .iter()
                         .enumerate()
                         .filter(|(_, &lit)| is_true(lit))
-                        .max_by(|(k1, _), (k2, _)| {
-                            let lead = |k: usize| {
-                                let sign = if k.is_multiple_of(2) { 1.0 } else { -1.0 };
-                                sign * (pa[k / 2] - pb[k / 2])
-                            };
-                            lead(*k1).total_cmp(&lead(*k2))
-                        })
+                        .max_by(|(k1, _), (k2, _)| lead(*k1).total_cmp(&lead(*k2)))
                         .map(|(_, &lit)| lit);
                     if let Some(lit) = best {
                         guards.push((lit, self.guard_of[&lit]));
@@ -724,6 +742,12 @@ impl<'w> Encoding<'w> {
     pub fn block(&mut self, lits: &[Lit]) {
         let clause: Vec<Lit> = lits.iter().map(|&l| !l).collect();
         self.clause(&clause);
+    }
+
+    /// Whether robots in cells j and k may be closer than ε (so that a
+    /// separation literal is required between them).
+    pub fn cells_close(&self, j: usize, k: usize) -> bool {
+        self.close.contains(&(j, k))
     }
 
     /// The literal meaning "robot i is in cell j at step t", if step t exists.

@@ -12,7 +12,7 @@
 //! one-literal certificate, learnt up front instead of one SMC iteration each.
 
 use crate::convex::{self, ConvexStats, Guard, LpOutcome};
-use crate::encode::Encoding;
+use crate::encode::{Encoding, SeparationHints};
 use crate::plan::{verify, Plan, RobotPlan};
 use crate::world::World;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -185,16 +185,17 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 break 'horizons;
             }
             let t0 = Instant::now();
-            let proposal = search.enc.solve(l).map_err(PlanError::Internal)?;
+            let proposal = search.enc.solve(l, &[], &SeparationHints::new()).map_err(PlanError::Internal)?;
             sat_time += t0.elapsed();
-            let Some(guard_lits) = proposal else {
+            let Some(mut guard_lits) = proposal else {
                 continue 'horizons;
             };
             search.stats.iterations += 1;
-            let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
+            let mut guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
             // Each robot alone first: small programs, and one certificate per
             // robot that cannot follow its own part of the proposal.
             let mut blocked = false;
+            let mut alone: Vec<Option<convex::Trajectory>> = vec![None; world.robots.len()];
             if world.robots.len() > 1 {
                 for i in 0..world.robots.len() {
                     let own: Vec<usize> = (0..guards.len())
@@ -208,14 +209,48 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                         objective: false,
                         free_start: false,
                     };
-                    if !matches!(convex::solve(world, &query, &mut search.convex), LpOutcome::Feasible(_)) {
-                        search.learn(l, &guard_lits, &guards, own, vec![i]);
-                        blocked = true;
+                    match convex::solve(world, &query, &mut search.convex) {
+                        LpOutcome::Feasible(traj) => alone[i] = Some(traj),
+                        _ => {
+                            search.learn(l, &guard_lits, &guards, own, vec![i]);
+                            blocked = true;
+                        }
                     }
                 }
             }
             if blocked {
                 continue;
+            }
+            // Separation directions: where the robots alone already are apart.
+            // Ask the SAT solver for the same cells with those directions; if
+            // the learnt clauses forbid it, keep its own choice.
+            if world.robots.len() > 1 {
+                let hints = separation_hints(&search.enc, &guard_lits, &alone, l, world.planner.dwell);
+                let mut assumptions: Vec<varisat::Lit> = guard_lits
+                    .iter()
+                    .filter(|(_, g)| !matches!(g, Guard::Separation { .. }))
+                    .map(|&(lit, _)| lit)
+                    .collect();
+                for (&(a, b, t), scores) in &hints {
+                    let k = (0..4).max_by(|&x, &y| scores[x].total_cmp(&scores[y])).unwrap_or(0);
+                    let guard = Guard::Separation {
+                        a,
+                        b,
+                        t,
+                        axis: k / 2,
+                        positive: k % 2 == 0,
+                    };
+                    if let Some(lit) = search.enc.guard_literal(&guard) {
+                        assumptions.push(lit);
+                    }
+                }
+                let t0 = Instant::now();
+                let hinted = search.enc.solve(l, &assumptions, &hints).map_err(PlanError::Internal)?;
+                sat_time += t0.elapsed();
+                if let Some(g) = hinted {
+                    guard_lits = g;
+                    guards = guard_lits.iter().map(|&(_, g)| g).collect();
+                }
             }
             let query = convex::Query {
                 horizon: l,
@@ -340,6 +375,43 @@ impl Search<'_, '_> {
         self.size_sum += cert.len();
         self.fraction_sum += cert.len() as f64 / guards.len().max(1) as f64;
     }
+}
+
+/// For every pair of robots in close cells at a step, the scores of the four
+/// separation directions: the mean signed gap along each over the step's
+/// samples, in the robots' independent solutions.
+fn separation_hints(
+    enc: &Encoding,
+    guard_lits: &[(varisat::Lit, Guard)],
+    alone: &[Option<convex::Trajectory>],
+    l: usize,
+    dwell: usize,
+) -> SeparationHints {
+    let cells = enc.cells_in_model(guard_lits, l);
+    let world = enc.world();
+    let mut hints = SeparationHints::new();
+    let position = |i: usize, s: usize| -> Option<[f64; 2]> {
+        let traj = alone[i].as_ref()?;
+        Some(world.robots[i].position(&traj.states[i][s]))
+    };
+    for t in 1..=l {
+        for a in 0..world.robots.len() {
+            for b in a + 1..world.robots.len() {
+                if !enc.cells_close(cells[a][t], cells[b][t]) {
+                    continue;
+                }
+                let mut gap = [0.0f64; 2];
+                for s in (t - 1) * dwell + 1..=t * dwell {
+                    if let (Some(pa), Some(pb)) = (position(a, s), position(b, s)) {
+                        gap[0] += pa[0] - pb[0];
+                        gap[1] += pa[1] - pb[1];
+                    }
+                }
+                hints.insert((a, b, t), [gap[0], -gap[0], gap[1], -gap[1]]);
+            }
+        }
+    }
+    hints
 }
 
 fn real_variables(world: &World, l: usize) -> usize {
