@@ -278,7 +278,11 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     break 'horizons;
                 }
                 LpOutcome::Infeasible { .. } | LpOutcome::Failed(_) => {
-                    search.learn(l, &guard_lits, &guards, (0..guards.len()).collect(), all.clone());
+                    // Pairs before the whole team: a conflict between two
+                    // robots is found on a program half the size or less.
+                    let pair = pair_in_conflict(world, l, &guards, &mut search.convex);
+                    let (set, robots) = pair.unwrap_or_else(|| ((0..guards.len()).collect(), all.clone()));
+                    search.learn(l, &guard_lits, &guards, set, robots);
                 }
             }
         }
@@ -375,6 +379,46 @@ impl Search<'_, '_> {
         self.size_sum += cert.len();
         self.fraction_sum += cert.len() as f64 / guards.len().max(1) as f64;
     }
+}
+
+/// The guards (indices) and robots of the first pair of robots whose own
+/// guards and mutual separations are infeasible together, if any.
+fn pair_in_conflict(
+    world: &World,
+    l: usize,
+    guards: &[Guard],
+    convex: &mut ConvexStats,
+) -> Option<(Vec<usize>, Vec<usize>)> {
+    let n = world.robots.len();
+    for a in 0..n {
+        for b in a + 1..n {
+            let between = |g: &Guard| matches!(*g, Guard::Separation { a: x, b: y, .. } if x == a && y == b);
+            if n == 2 || !guards.iter().any(between) {
+                continue;
+            }
+            let set: Vec<usize> = (0..guards.len())
+                .filter(|&g| {
+                    let guard = &guards[g];
+                    match guard {
+                        Guard::Separation { .. } => between(guard),
+                        _ => guard.involves(a) || guard.involves(b),
+                    }
+                })
+                .collect();
+            let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+            let query = convex::Query {
+                horizon: l,
+                robots: &[a, b],
+                guards: &chosen,
+                objective: false,
+                free_start: false,
+            };
+            if !matches!(convex::solve(world, &query, convex), LpOutcome::Feasible(_)) {
+                return Some((set, vec![a, b]));
+            }
+        }
+    }
+    None
 }
 
 /// For every pair of robots in close cells at a step, the scores of the four
@@ -478,6 +522,8 @@ struct ReachabilityCuts {
     enabled: bool,
     /// `reached[i][j]`: robot i was found able to be in cell j at some step.
     reached: Vec<Vec<bool>>,
+    /// `separated[a][b][k]`: robots a < b were found able to be apart along direction k.
+    separated: Vec<Vec<[bool; 4]>>,
     /// Cell-graph distance from each robot's start cell.
     hops: Vec<Vec<usize>>,
     /// Steps already examined.
@@ -508,9 +554,11 @@ impl ReachabilityCuts {
         for (i, r) in reached.iter_mut().enumerate() {
             r[world.start_cell(i)] = true;
         }
+        let n = world.robots.len();
         ReachabilityCuts {
             enabled,
             reached,
+            separated: vec![vec![[false; 4]; n]; n],
             hops,
             done: 0,
         }
@@ -557,6 +605,44 @@ impl ReachabilityCuts {
                         }
                         // No confirmed answer: learn nothing.
                         LpOutcome::Failed(_) => {}
+                    }
+                }
+            }
+            // Separations early on: robots that start side by side cannot
+            // swap sides in a few steps. Only within the run-in, where the
+            // start state still matters.
+            if t <= convex::run_in_steps(world) {
+                for a in 0..world.robots.len() {
+                    for b in a + 1..world.robots.len() {
+                        for k in 0..4 {
+                            if self.separated[a][b][k] {
+                                continue;
+                            }
+                            let guard = [Guard::Separation {
+                                a,
+                                b,
+                                t,
+                                axis: k / 2,
+                                positive: k % 2 == 0,
+                            }];
+                            let query = convex::Query {
+                                horizon: t,
+                                robots: &[a, b],
+                                guards: &guard,
+                                objective: false,
+                                free_start: false,
+                            };
+                            match convex::solve(world, &query, convex) {
+                                LpOutcome::Feasible(_) => self.separated[a][b][k] = true,
+                                LpOutcome::Infeasible { .. } => {
+                                    if let Some(lit) = enc.guard_literal(&guard[0]) {
+                                        enc.block(&[lit]);
+                                        stats.reachability_cuts += 1;
+                                    }
+                                }
+                                LpOutcome::Failed(_) => {}
+                            }
+                        }
                     }
                 }
             }
