@@ -533,7 +533,7 @@ fn plans_as_expected(file: &str, expect: Expect) {
         smcplan::plan(&world, &PlanOptions::default()).unwrap_or_else(|e| panic!("{file}: {e}"));
     match (expect, &solved.outcome) {
         (Expect::Sat, Outcome::Sat(plan)) => {
-            assert!(plan.horizon <= world.planner.max_horizon);
+            assert!(plan.horizon <= world.planner.max_horizon * world.planner.dwell);
             assert_eq!(plan.robots.len(), world.robots.len());
             if let Err(problems) = smcplan::plan::verify(&world, plan) {
                 panic!("{file}: the plan fails the re-check: {problems:?}");
@@ -572,16 +572,9 @@ shipped_worlds! {
     fig1_visit_3: "fig1-visit-3.toml" => Sat,
     triangle_reach: "triangle-reach.toml" => Sat,
     unsat_walled: "unsat-walled.toml" => Unsat,
+    fig1_team_4: "fig1-team-4.toml" => Sat,
 }
 
-/// Shipped worlds too slow for the test suite for now.
-const TOO_SLOW: &[&str] = &["fig1-team-4.toml"];
-
-#[test]
-#[ignore = "fig1-team-4 runs out of its 120 s budget for now; run with --ignored"]
-fn fig1_team_4() {
-    plans_as_expected("fig1-team-4.toml", Expect::Sat);
-}
 
 #[test]
 fn every_shipped_world_is_planned_here() {
@@ -596,11 +589,7 @@ fn every_shipped_world_is_planned_here() {
         .filter(|name| name.ends_with(".toml"))
         .collect();
     files.sort();
-    let mut covered: Vec<String> = PLANNED
-        .iter()
-        .chain(TOO_SLOW)
-        .map(|s| s.to_string())
-        .collect();
+    let mut covered: Vec<String> = PLANNED.iter().map(|s| s.to_string()).collect();
     covered.sort();
     assert_eq!(files, covered, "add the new world to shipped_worlds! above");
 }

@@ -60,6 +60,8 @@ struct Spec {
     robots: Vec<(String, [f64; 2])>,
     integrators: usize,
     formula: String,
+    /// Lines of a `[planner]` table, if any.
+    planner: Vec<String>,
 }
 
 impl Spec {
@@ -77,7 +79,13 @@ impl Spec {
             robots,
             integrators,
             formula,
+            planner: vec![],
         }
+    }
+
+    fn with_planner(mut self, lines: Vec<String>) -> Spec {
+        self.planner = lines;
+        self
     }
 
     fn render(&self) -> String {
@@ -110,6 +118,12 @@ impl Spec {
             "\n[mission]\nepsilon = 0.2\nformula = \"{}\"",
             self.formula
         );
+        if !self.planner.is_empty() {
+            let _ = writeln!(s, "\n[planner]");
+            for line in &self.planner {
+                let _ = writeln!(s, "{line}");
+            }
+        }
         s
     }
 }
@@ -238,6 +252,12 @@ pub fn fig1_team(n_robots: usize, integrators: usize) -> String {
         integrators,
         formula,
     )
+    .with_planner(vec![
+        "# The recurrence needs a long lasso: hold each plan step for 6 samples (3 s),".into(),
+        "# so that the SAT horizon counts cell visits (see README, \"dwell\").".into(),
+        "dwell = 6".into(),
+        "timeout_s = 600".into(),
+    ])
     .render()
 }
 
@@ -287,6 +307,7 @@ pub fn cross(n_robots: usize, integrators: usize) -> String {
             .collect(),
         integrators,
         formula: formula.join(" & "),
+        planner: vec![],
     }
     .render()
 }
