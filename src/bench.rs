@@ -31,6 +31,7 @@ pub struct BenchArgs {
 struct Row {
     world: String,
     status: String,
+    /// Samples of the plan (Boolean steps × dwell), or of the last horizon tried.
     horizon: usize,
     loop_start: Option<usize>,
     median_total_seconds: f64,
@@ -63,9 +64,10 @@ pub fn run(args: &BenchArgs) -> u8 {
     let mut failed = false;
     if !args.json {
         println!(
-            "{:<22} {:>7} {:>3} {:>4} {:>9} {:>8} {:>8} {:>5} {:>5} {:>6} {:>9} {:>7} {:>7} {:>6}",
+            "{:<22} {:>7} {:>2} {:>4} {:>4} {:>9} {:>8} {:>8} {:>5} {:>5} {:>6} {:>9} {:>7} {:>7} {:>6}",
             "world",
             "status",
+            "d",
             "L",
             "k",
             "total[s]",
@@ -133,7 +135,7 @@ pub fn run(args: &BenchArgs) -> u8 {
             } else {
                 "RECHECK-FAILED".into()
             },
-            horizon: s.horizon,
+            horizon: s.horizon * s.dwell,
             loop_start,
             median_total_seconds: s.total_seconds,
             stats: s.clone(),
@@ -149,10 +151,11 @@ pub fn run(args: &BenchArgs) -> u8 {
                 "-".into()
             };
             println!(
-                "{:<22} {:>7} {:>3} {:>4} {:>9.3} {:>8.3} {:>8.3} {:>5} {:>5} {:>6.1} {:>9.4} {:>7} {:>7} {:>6}",
+                "{:<22} {:>7} {:>2} {:>4} {:>4} {:>9.3} {:>8.3} {:>8.3} {:>5} {:>5} {:>6.1} {:>9.4} {:>7} {:>7} {:>6}",
                 row.world,
                 row.status,
-                s.horizon,
+                s.dwell,
+                row.horizon,
                 loop_start.map_or("-".into(), |k| k.to_string()),
                 s.total_seconds,
                 s.sat_seconds,

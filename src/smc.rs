@@ -185,7 +185,10 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 break 'horizons;
             }
             let t0 = Instant::now();
-            let proposal = search.enc.solve(l, &[], &SeparationHints::new()).map_err(PlanError::Internal)?;
+            let proposal = search
+                .enc
+                .solve(l, &[], &SeparationHints::new())
+                .map_err(PlanError::Internal)?;
             sat_time += t0.elapsed();
             let Some(mut guard_lits) = proposal else {
                 continue 'horizons;
@@ -197,9 +200,11 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             let mut blocked = false;
             let mut alone: Vec<Option<convex::Trajectory>> = vec![None; world.robots.len()];
             if world.robots.len() > 1 {
-                for i in 0..world.robots.len() {
+                for (i, solution) in alone.iter_mut().enumerate() {
                     let own: Vec<usize> = (0..guards.len())
-                        .filter(|&g| !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i))
+                        .filter(|&g| {
+                            !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i)
+                        })
                         .collect();
                     let chosen: Vec<Guard> = own.iter().map(|&g| guards[g]).collect();
                     let query = convex::Query {
@@ -210,7 +215,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                         free_start: false,
                     };
                     match convex::solve(world, &query, &mut search.convex) {
-                        LpOutcome::Feasible(traj) => alone[i] = Some(traj),
+                        LpOutcome::Feasible(traj) => *solution = Some(traj),
                         _ => {
                             search.learn(l, &guard_lits, &guards, own, vec![i]);
                             blocked = true;
@@ -225,14 +230,17 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             // Ask the SAT solver for the same cells with those directions; if
             // the learnt clauses forbid it, keep its own choice.
             if world.robots.len() > 1 {
-                let hints = separation_hints(&search.enc, &guard_lits, &alone, l, world.planner.dwell);
+                let hints =
+                    separation_hints(&search.enc, &guard_lits, &alone, l, world.planner.dwell);
                 let mut assumptions: Vec<varisat::Lit> = guard_lits
                     .iter()
                     .filter(|(_, g)| !matches!(g, Guard::Separation { .. }))
                     .map(|&(lit, _)| lit)
                     .collect();
                 for (&(a, b, t), scores) in &hints {
-                    let k = (0..4).max_by(|&x, &y| scores[x].total_cmp(&scores[y])).unwrap_or(0);
+                    let k = (0..4)
+                        .max_by(|&x, &y| scores[x].total_cmp(&scores[y]))
+                        .unwrap_or(0);
                     let guard = Guard::Separation {
                         a,
                         b,
@@ -245,7 +253,10 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     }
                 }
                 let t0 = Instant::now();
-                let hinted = search.enc.solve(l, &assumptions, &hints).map_err(PlanError::Internal)?;
+                let hinted = search
+                    .enc
+                    .solve(l, &assumptions, &hints)
+                    .map_err(PlanError::Internal)?;
                 sat_time += t0.elapsed();
                 if let Some(g) = hinted {
                     guard_lits = g;
@@ -281,7 +292,8 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     // Pairs before the whole team: a conflict between two
                     // robots is found on a program half the size or less.
                     let pair = pair_in_conflict(world, l, &guards, &mut search.convex);
-                    let (set, robots) = pair.unwrap_or_else(|| ((0..guards.len()).collect(), all.clone()));
+                    let (set, robots) =
+                        pair.unwrap_or_else(|| ((0..guards.len()).collect(), all.clone()));
                     search.learn(l, &guard_lits, &guards, set, robots);
                 }
             }
@@ -358,7 +370,9 @@ impl Search<'_, '_> {
             self.incomplete = true;
             let lits: Vec<_> = guard_lits.iter().map(|&(lit, _)| lit).collect();
             self.enc.block(&lits);
-        } else if let Some(pattern) = convex::shift_invariant_pattern(world, &cert_guards, &mut self.convex) {
+        } else if let Some(pattern) =
+            convex::shift_invariant_pattern(world, &cert_guards, &mut self.convex)
+        {
             shift_invariant = true;
             self.stats.shift_invariant_certificates += 1;
             self.enc.add_pattern(pattern);
@@ -392,7 +406,8 @@ fn pair_in_conflict(
     let n = world.robots.len();
     for a in 0..n {
         for b in a + 1..n {
-            let between = |g: &Guard| matches!(*g, Guard::Separation { a: x, b: y, .. } if x == a && y == b);
+            let between =
+                |g: &Guard| matches!(*g, Guard::Separation { a: x, b: y, .. } if x == a && y == b);
             if n == 2 || !guards.iter().any(between) {
                 continue;
             }
@@ -438,10 +453,16 @@ fn separation_hints(
         let traj = alone[i].as_ref()?;
         Some(world.robots[i].position(&traj.states[i][s]))
     };
-    for t in 1..=l {
-        for a in 0..world.robots.len() {
-            for b in a + 1..world.robots.len() {
-                if !enc.cells_close(cells[a][t], cells[b][t]) {
+    for a in 0..world.robots.len() {
+        for b in a + 1..world.robots.len() {
+            let steps = cells[a]
+                .iter()
+                .zip(&cells[b])
+                .enumerate()
+                .take(l + 1)
+                .skip(1);
+            for (t, (&ca, &cb)) in steps {
+                if !enc.cells_close(ca, cb) {
                     continue;
                 }
                 let mut gap = [0.0f64; 2];

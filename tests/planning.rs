@@ -575,7 +575,6 @@ shipped_worlds! {
     fig1_team_4: "fig1-team-4.toml" => Sat,
 }
 
-
 #[test]
 fn every_shipped_world_is_planned_here() {
     let mut files: Vec<String> = std::fs::read_dir(worlds_dir())
