@@ -175,8 +175,13 @@ fn print_summary(world: &World, solved: &smcplan::Solved) {
             let k = plan
                 .loop_start
                 .map_or("none".to_string(), |k| k.to_string());
+            let steps = if s.dwell > 1 {
+                format!(" ({} plan steps × dwell {})", s.horizon, s.dwell)
+            } else {
+                String::new()
+            };
             println!(
-                "{}: sat, horizon L = {}, loop start k = {k}",
+                "{}: sat, horizon L = {}{steps}, loop start k = {k}",
                 world.name, plan.horizon
             );
         }
