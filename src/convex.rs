@@ -546,14 +546,15 @@ fn infeasible_on(
 /// over `robots`, returns a small subset that is still infeasible: an
 /// irreducible set, found by the shortest infeasible window of time, the
 /// Farkas ray's support and a deletion filter. (The caller decomposes by
-/// robot first: a robot's own guards, over that robot alone.)
+/// robot first: a robot's own guards, over that robot alone.) `None` when
+/// no subset could be confirmed infeasible on its own (numerical trouble).
 pub fn certificate(
     world: &World,
     guards: &[Guard],
     set: Vec<usize>,
     robots: Vec<usize>,
     stats: &mut ConvexStats,
-) -> Vec<usize> {
+) -> Option<Vec<usize>> {
     let horizon_of = |set: &[usize]| set.iter().map(|&g| guards[g].time()).max().unwrap_or(0);
     // 2. The shortest infeasible window of steps: first the last step kept
     // (infeasibility grows with it: a longer prefix only adds rows), then the
@@ -589,13 +590,16 @@ pub fn certificate(
     // 3. Farkas support of the window problem, confirmed by a re-solve.
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
     let query = Query {
-        horizon: last,
+        horizon: horizon_of(&set),
         robots: &robots,
         guards: &chosen,
         objective: false,
         free_start: false,
     };
+    // Whether the current set has been seen infeasible on its own.
+    let mut confirmed = false;
     if let LpOutcome::Infeasible { weights } = solve(world, &query, stats) {
+        confirmed = true;
         let max = weights.iter().cloned().fold(0.0, f64::max);
         if max > 0.0 {
             for threshold in [1e-2, 1e-4] {
@@ -630,12 +634,13 @@ pub fn certificate(
         trial.remove(i);
         if infeasible_on(world, guards, &trial, &robots, horizon_of(&trial), stats) {
             set = trial;
+            confirmed = true;
         } else {
             i += 1;
         }
     }
     set.sort_unstable();
-    set
+    confirmed.then_some(set)
 }
 
 /// Steps of free run-in before a shift-invariant pattern: the pattern's first

@@ -363,16 +363,16 @@ impl Search<'_, '_> {
     ) {
         let world = self.world;
         let cert = convex::certificate(world, guards, set, robots, &mut self.convex);
-        let cert_guards: Vec<Guard> = cert.iter().map(|&g| guards[g]).collect();
         let mut shift_invariant = false;
-        if !convex::guards_infeasible(world, &cert_guards, false, &mut self.convex) {
+        let Some(cert) = cert else {
             // Numerical trouble: block the whole proposal, and stop claiming completeness.
             self.incomplete = true;
             let lits: Vec<_> = guard_lits.iter().map(|&(lit, _)| lit).collect();
             self.enc.block(&lits);
-        } else if let Some(pattern) =
-            convex::shift_invariant_pattern(world, &cert_guards, &mut self.convex)
-        {
+            return;
+        };
+        let cert_guards: Vec<Guard> = cert.iter().map(|&g| guards[g]).collect();
+        if let Some(pattern) = convex::shift_invariant_pattern(world, &cert_guards, &mut self.convex) {
             shift_invariant = true;
             self.stats.shift_invariant_certificates += 1;
             self.enc.add_pattern(pattern);
