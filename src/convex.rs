@@ -85,6 +85,21 @@ impl Guard {
         g
     }
 
+    /// The same constraint `by` steps later, a loop closure included (its
+    /// horizon and loop start both move): the lasso's end shifted in time.
+    pub fn shifted_with_loop(&self, by: isize) -> Option<Guard> {
+        let move_by = |t: usize| usize::try_from(t as isize + by).ok();
+        let mut g = *self;
+        match &mut g {
+            Guard::InCell { t, .. } | Guard::Separation { t, .. } => *t = move_by(*t)?,
+            Guard::LoopClosure { horizon, k } => {
+                *horizon = move_by(*horizon)?;
+                *k = move_by(*k).filter(|&k| k >= 1)?;
+            }
+        }
+        Some(g)
+    }
+
     /// The same constraint with robot r renamed `map[r]` (a separation keeps a < b
     /// by swapping its robots and flipping its sign).
     pub fn with_robots(&self, map: &[usize]) -> Guard {
@@ -675,6 +690,37 @@ pub fn shift_invariant_pattern(
     let run_in = run_in_steps(world);
     let with_run_in: Vec<Guard> = pattern.iter().map(|g| g.shifted_forward(run_in)).collect();
     guards_infeasible(world, &with_run_in, true, stats).then_some(pattern)
+}
+
+/// If a certificate with a loop closure is infeasible from any state reachable
+/// by [`RUN_IN_SAMPLES`] samples inside the workspace, it holds for the lasso's
+/// end at every later horizon: the same cells at the same distances from the
+/// end, the same loop length. Returns whether that is so.
+pub fn loop_pattern_holds(world: &World, certificate: &[Guard], stats: &mut ConvexStats) -> bool {
+    if !certificate
+        .iter()
+        .any(|g| matches!(g, Guard::LoopClosure { .. }))
+    {
+        return false;
+    }
+    // The earliest step whose state the certificate touches.
+    let first = certificate
+        .iter()
+        .map(|g| match *g {
+            Guard::LoopClosure { k, .. } => k - 1,
+            other => other.time(),
+        })
+        .min()
+        .unwrap_or(0);
+    let by = run_in_steps(world) as isize - first as isize;
+    let shifted: Option<Vec<Guard>> = certificate
+        .iter()
+        .map(|g| g.shifted_with_loop(by))
+        .collect();
+    match shifted {
+        Some(pattern) => guards_infeasible(world, &pattern, true, stats),
+        None => false,
+    }
 }
 
 /// Whether robot `i` starts at an equilibrium of its dynamics (A x₀ = x₀),

@@ -111,6 +111,9 @@ pub type SeparationHints = HashMap<(usize, usize, usize), [f64; 4]>;
 /// The per-horizon part: activation literal and loop selectors.
 struct HorizonPart {
     active: Lit,
+    /// Assumed by [`Encoding::solve`]: the plan is a lasso (a loop exists).
+    /// Kept apart so that [`Encoding::accepts_lasso`] can also judge loop-free words.
+    must_loop: Lit,
     /// `loops[k]` for k in 1..=L (index 0 unused): the loop starts at k, x_L = x_{k−1}.
     loops: Vec<Option<Lit>>,
 }
@@ -135,6 +138,9 @@ pub struct Encoding<'w> {
     guard_of: HashMap<Lit, Guard>,
     /// Shift-invariant certificates, relative to step 0, with the first shift they hold at.
     patterns: Vec<(Vec<Guard>, usize)>,
+    /// Certificates about the lasso's end that hold at every later horizon
+    /// (see [`crate::convex::loop_pattern_holds`]), with the first step they may touch.
+    loop_patterns: Vec<(Vec<Guard>, usize)>,
     /// Robots with identical dynamics and bounds share a class (the lowest index among them).
     robot_class: Vec<usize>,
     /// Whether each robot starts at an equilibrium (see [`crate::convex::starts_at_rest`]).
@@ -166,6 +172,7 @@ impl<'w> Encoding<'w> {
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
             patterns: vec![],
+            loop_patterns: vec![],
             robot_class: robot_classes(world),
             at_rest: (0..world.robots.len())
                 .map(|i| crate::convex::starts_at_rest(world, i))
@@ -319,6 +326,50 @@ impl<'w> Encoding<'w> {
             }
         }
         variants
+    }
+
+    /// Learns a certificate about the lasso's end that holds at every later
+    /// horizon, for every robot of the same dynamics class.
+    pub fn add_loop_pattern(&mut self, pattern: Vec<Guard>) {
+        for variant in self.robot_variants(&pattern) {
+            let at_rest = variant
+                .iter()
+                .all(|g| (0..self.world.robots.len()).all(|i| !g.involves(i) || self.at_rest[i]));
+            let first_step = if at_rest {
+                1
+            } else {
+                crate::convex::run_in_steps(self.world)
+            };
+            self.loop_patterns.push((variant, first_step));
+        }
+    }
+
+    /// Blocks loop pattern `p` moved to end at `horizon`, if it fits there.
+    fn block_loop_pattern(&mut self, p: usize, horizon: usize) {
+        let (pattern, first_step) = &self.loop_patterns[p];
+        let Some(at) = pattern.iter().find_map(|g| match *g {
+            Guard::LoopClosure { horizon, .. } => Some(horizon),
+            _ => None,
+        }) else {
+            return;
+        };
+        if horizon <= at {
+            return;
+        }
+        let by = (horizon - at) as isize;
+        let moved: Option<Vec<Guard>> = pattern.iter().map(|g| g.shifted_with_loop(by)).collect();
+        let Some(moved) = moved else { return };
+        let fits = moved.iter().all(|g| match *g {
+            Guard::LoopClosure { k, .. } => k >= *first_step,
+            other => other.time() >= *first_step,
+        });
+        if !fits {
+            return;
+        }
+        let lits: Option<Vec<Lit>> = moved.iter().map(|g| self.guard_literal(g)).collect();
+        if let Some(lits) = lits {
+            self.block(&lits);
+        }
     }
 
     /// The literal of a guard, if its step exists.
@@ -589,8 +640,20 @@ impl<'w> Encoding<'w> {
         }
         let root = v[self.nnf.root][0];
         self.clause(&[off, root]);
-        self.horizons
-            .insert(horizon, HorizonPart { active: act, loops });
+        // A robot goes on existing after the plan ends: every plan is a lasso.
+        let must_loop = self.new_lit();
+        self.clause(&[!must_loop, loop_exists]);
+        self.horizons.insert(
+            horizon,
+            HorizonPart {
+                active: act,
+                must_loop,
+                loops,
+            },
+        );
+        for p in 0..self.loop_patterns.len() {
+            self.block_loop_pattern(p, horizon);
+        }
     }
 
     /// Solves at horizon L (which must have been added). `Ok(Some(guards))`
@@ -607,7 +670,7 @@ impl<'w> Encoding<'w> {
         hints: &SeparationHints,
     ) -> Result<Option<Vec<(Lit, Guard)>>, String> {
         let part = &self.horizons[&horizon];
-        let mut assumed = vec![part.active];
+        let mut assumed = vec![part.active, part.must_loop];
         assumed.extend_from_slice(assumptions);
         self.solver.assume(&assumed);
         let sat = self.solver.solve().map_err(|e| format!("varisat: {e}"))?;

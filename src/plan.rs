@@ -57,10 +57,10 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
             world.robots.len()
         )]);
     }
-    if let Some(k) = plan.loop_start {
-        if k == 0 || k > l {
-            problems.push(format!("loop start {k} is outside 1..={l}"));
-        }
+    match plan.loop_start {
+        Some(k) if k == 0 || k > l => problems.push(format!("loop start {k} is outside 1..={l}")),
+        Some(_) => {}
+        None => problems.push("the plan is not a lasso: it has no loop, so the robots' behaviour after its end is undefined".into()),
     }
     for (i, (robot, rp)) in world.robots.iter().zip(&plan.robots).enumerate() {
         let name = &robot.name;

@@ -372,13 +372,20 @@ impl Search<'_, '_> {
             return;
         };
         let cert_guards: Vec<Guard> = cert.iter().map(|&g| guards[g]).collect();
-        if let Some(pattern) = convex::shift_invariant_pattern(world, &cert_guards, &mut self.convex) {
+        if let Some(pattern) =
+            convex::shift_invariant_pattern(world, &cert_guards, &mut self.convex)
+        {
             shift_invariant = true;
             self.stats.shift_invariant_certificates += 1;
             self.enc.add_pattern(pattern);
         } else {
             let lits: Vec<_> = cert.iter().map(|&g| guard_lits[g].0).collect();
             self.enc.block(&lits);
+            if convex::loop_pattern_holds(world, &cert_guards, &mut self.convex) {
+                shift_invariant = true;
+                self.stats.shift_invariant_certificates += 1;
+                self.enc.add_loop_pattern(cert_guards.clone());
+            }
         }
         if std::env::var_os("SMCPLAN_TRACE").is_some() {
             eprintln!("L={l} shift-invariant {shift_invariant} cert {cert_guards:?}");

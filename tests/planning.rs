@@ -718,6 +718,48 @@ fn certificates_are_sound(file: &str) {
         if !learnt.shift_invariant {
             continue;
         }
+        if guards
+            .iter()
+            .any(|g| matches!(g, Guard::LoopClosure { .. }))
+        {
+            // About the lasso's end: it must hold at later horizons, with
+            // every step and the loop moved along.
+            for shift in 1..=3 {
+                let variant: Vec<Guard> = guards
+                    .iter()
+                    .map(|g| match *g {
+                        Guard::InCell { robot, t, cell } => Guard::InCell {
+                            robot,
+                            t: t + shift,
+                            cell,
+                        },
+                        Guard::Separation {
+                            a,
+                            b,
+                            t,
+                            axis,
+                            positive,
+                        } => Guard::Separation {
+                            a,
+                            b,
+                            t: t + shift,
+                            axis,
+                            positive,
+                        },
+                        Guard::LoopClosure { horizon, k } => Guard::LoopClosure {
+                            horizon: horizon + shift,
+                            k: k + shift,
+                        },
+                    })
+                    .collect();
+                assert!(
+                    guards_infeasible(&world, &variant, false, &mut Default::default()),
+                    "{file}: end-anchored certificate {n} {guards:?} is feasible as {variant:?}"
+                );
+                shifted_checks += 1;
+            }
+            continue;
+        }
         let first = guards.iter().map(guard_time).min().unwrap_or(0);
         for map in renamings(&world, guards) {
             for shift in 1..=3 {
