@@ -1,175 +1,307 @@
-//! `smcplan bench`: time the planner on world files and print one row each.
-//! A benchmark, not a test: it prints figures and asserts nothing about time.
+//! `smcplan bench`: the paper's Tables I–III, or world files, timed row by row.
+//!
+//! Without world files it generates the instances of the paper's tables
+//! ([`tables`]) with [`smcplan::world::variants`], runs the planner on each
+//! `--repeat` times within `--timeout`, re-checks every plan with
+//! [`smcplan::plan::verify`] and prints one [`row::Row`] per instance (text,
+//! or JSON lines with `--json`, and CSV with `--csv`) with the paper's time
+//! beside it, then a one-line summary per table. With world files it times
+//! those instead, in the same form.
+//!
+//! A benchmark, not a test: it prints figures and asserts nothing about
+//! time. A row whose plan fails the re-check is a failure (status `failed`,
+//! no time), and makes the exit code 1.
 
-use smcplan::{Outcome, PlanOptions};
-use std::path::PathBuf;
+mod progress;
+mod row;
+mod tables;
+
+use progress::Progress;
+use row::Row;
+use smcplan::{PlanOptions, World};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
+use tables::{Family, Paper};
 
 /// Options of `smcplan bench`.
 #[derive(clap::Args)]
 pub struct BenchArgs {
-    /// World files to time (default: every `worlds/*.toml`).
+    /// World files to time instead of the paper's tables.
     worlds: Vec<PathBuf>,
-    /// Only worlds whose name contains this text.
+    /// Only this table of the paper: 1, 2 or 3 (default: all three).
+    #[arg(long, value_name = "T", value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "worlds")]
+    table: Option<u8>,
+    /// Only instances whose name contains this text (e.g. `cross/N=2/`, `k=2`).
     #[arg(long, value_name = "NAME")]
     filter: Option<String>,
-    /// Budget per world and run, in seconds.
+    /// Budget per instance and run, in seconds; a run out of time makes the row `unknown`.
     #[arg(long, default_value_t = 120.0, value_name = "SECONDS")]
     timeout: f64,
-    /// Runs per world; the median time is reported.
+    /// Runs per instance; the median run is reported.
     #[arg(long, default_value_t = 3, value_name = "R")]
     repeat: usize,
-    /// Dynamics steps per plan step for every world (default: each world's own).
-    #[arg(long, value_name = "D")]
-    dwell: Option<usize>,
-    /// Print the rows as JSON lines instead of a table.
+    /// Dynamics steps per plan step for every instance (default: each world's own;
+    /// 1 for the generated worlds except fig1-team, 6).
+    #[arg(long, value_name = "D", value_parser = clap::value_parser!(u16).range(1..=50))]
+    dwell: Option<u16>,
+    /// Print the rows as JSON lines instead of a table (the summaries go to stderr).
     #[arg(long)]
     json: bool,
+    /// Also write the rows as CSV to FILE (atomically, rewritten after every row).
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Print the names of the instances that would run, and stop.
+    #[arg(long)]
+    list: bool,
 }
 
-#[derive(serde::Serialize)]
-struct Row {
-    world: String,
-    status: String,
-    /// Samples of the plan (Boolean steps × dwell), or of the last horizon tried.
-    horizon: usize,
-    loop_start: Option<usize>,
-    median_total_seconds: f64,
-    stats: smcplan::Stats,
-    recheck: bool,
+/// Where a job's world comes from.
+enum Source {
+    /// A generated instance of the paper's tables.
+    Generated(Family),
+    /// A world file.
+    File(PathBuf),
 }
 
-/// Runs the benchmark; returns the exit code (1 if a row failed or a plan failed its re-check).
-pub fn run(args: &BenchArgs) -> u8 {
-    let mut worlds = args.worlds.clone();
-    if worlds.is_empty() {
-        match std::fs::read_dir("worlds") {
-            Ok(dir) => {
-                worlds = dir
-                    .filter_map(|e| e.ok().map(|e| e.path()))
-                    .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-                    .collect();
-                worlds.sort();
-            }
-            Err(e) => {
-                eprintln!("error: cannot list worlds/: {e}; run from the repository root or name world files");
-                return super::EXIT_BAD_INPUT;
-            }
-        }
+/// One instance to time.
+struct Job {
+    name: String,
+    table: Option<u8>,
+    paper: Paper,
+    source: Source,
+}
+
+/// The jobs the arguments select, in order.
+fn jobs(args: &BenchArgs) -> Vec<Job> {
+    let keep = |name: &str| {
+        args.filter
+            .as_ref()
+            .is_none_or(|f| name.contains(f.as_str()))
+    };
+    if args.worlds.is_empty() {
+        tables::all()
+            .into_iter()
+            .filter(|i| args.table.is_none_or(|t| t == i.table) && keep(&i.name))
+            .map(|i| Job {
+                name: i.name,
+                table: Some(i.table),
+                paper: i.paper,
+                source: Source::Generated(i.family),
+            })
+            .collect()
+    } else {
+        args.worlds
+            .iter()
+            .map(|path| Job {
+                // The name `World::from_file` gives the world.
+                name: path.file_stem().map_or_else(
+                    || path.display().to_string(),
+                    |s| s.to_string_lossy().into_owned(),
+                ),
+                table: None,
+                paper: Paper::Absent,
+                source: Source::File(path.clone()),
+            })
+            .filter(|j| keep(&j.name))
+            .collect()
     }
+}
+
+/// The job's world with the `--dwell` override.
+fn load(job: &Job, dwell: Option<u16>) -> Result<World, String> {
+    let mut world = match &job.source {
+        Source::Generated(family) => {
+            World::from_toml_str(&family.world_text(), &job.name, &job.name)
+        }
+        Source::File(path) => World::from_file(path),
+    }
+    .map_err(|e| e.to_string())?;
+    if let Some(d) = dwell {
+        world = world.with_dwell(d.into()).map_err(|e| e.to_string())?;
+    }
+    Ok(world)
+}
+
+/// The title printed above a table's rows.
+fn title(table: Option<u8>) -> &'static str {
+    match table {
+        Some(1) => {
+            "Table I: fig1-reach-avoid, one robot, k = 2..10 integrators per axis (4..20 states)"
+        }
+        Some(2) => {
+            "Table II: fig1-visit-i, one robot visits i = 1..3 regions, k = 2..4 integrators"
+        }
+        Some(3) => "Table III: cross reach-avoid with N robots, and fig1-team psi_3 (dwell 6)",
+        _ => "World files",
+    }
+}
+
+/// The per-table summary line: rows solved within 60 s, rows ≥ 10× faster than the paper.
+fn summary(table: Option<u8>, rows: &[Row]) -> String {
+    let label = table.map_or_else(|| "worlds".to_string(), |t| format!("table {t}"));
+    let within = rows
+        .iter()
+        .filter(|r| r.solved() && r.total_seconds.is_some_and(|t| t <= 60.0))
+        .count();
+    let mut line = format!("{label}: {within}/{} rows solved within 60 s", rows.len());
+    let timed = rows.iter().filter(|r| r.paper_seconds.is_some()).count();
+    if timed > 0 {
+        let fast = rows
+            .iter()
+            .filter(|r| r.solved() && r.speedup_vs_paper.is_some_and(|x| x >= 10.0))
+            .count();
+        line.push_str(&format!(
+            "; {fast}/{timed} rows at least 10x faster than the paper's time"
+        ));
+    }
+    let timeouts: Vec<&Row> = rows.iter().filter(|r| r.paper_timeout).collect();
+    if !timeouts.is_empty() {
+        let solved = timeouts.iter().filter(|r| r.solved()).count();
+        line.push_str(&format!(
+            "; {solved}/{} rows the paper timed out on solved",
+            timeouts.len()
+        ));
+    }
+    line
+}
+
+/// Writes `bytes` to a temporary file in `path`'s directory and renames it
+/// into place, so that readers see the old file or the whole new one.
+fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+/// Runs the benchmark; returns the exit code: 0 when every row went through
+/// (sat, unsat or unknown), 1 if a row failed (planner error or a plan that
+/// failed its re-check) or the sweep was interrupted, 2 for bad input.
+pub fn run(args: &BenchArgs) -> u8 {
     if !(args.timeout.is_finite() && args.timeout > 0.0) || args.repeat == 0 {
-        eprintln!("error: --timeout must be positive and --repeat at least 1");
+        eprintln!("error: --timeout must be a positive number of seconds and --repeat at least 1");
         return super::EXIT_BAD_INPUT;
     }
-    let mut failed = false;
-    if !args.json {
-        println!(
-            "{:<22} {:>7} {:>2} {:>4} {:>4} {:>9} {:>8} {:>8} {:>5} {:>5} {:>6} {:>9} {:>7} {:>7} {:>6}",
-            "world",
-            "status",
-            "d",
-            "L",
-            "k",
-            "total[s]",
-            "SAT[s]",
-            "LP[s]",
-            "iter",
-            "certs",
-            "size%",
-            "finalLP[s]",
-            "ratio",
-            "bools",
-            "reals"
-        );
+    let jobs = jobs(args);
+    if args.list {
+        for j in &jobs {
+            println!("{}", j.name);
+        }
+        return super::EXIT_OK;
     }
-    for path in &worlds {
-        let world = match super::load_world(path, None, args.dwell) {
-            Ok(w) => w,
-            Err(e) => {
-                eprintln!("error: {e}");
+    if jobs.is_empty() {
+        eprintln!("error: no instance matches; `smcplan bench --list` names them");
+        return super::EXIT_BAD_INPUT;
+    }
+    // Every world is loaded (and its cells computed) before any timing, so
+    // that bad input stops the sweep before it starts.
+    let worlds = match jobs
+        .iter()
+        .map(|j| load(j, args.dwell))
+        .collect::<Result<Vec<World>, String>>()
+    {
+        Ok(w) => w,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return super::EXIT_BAD_INPUT;
+        }
+    };
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        // Without a handler Ctrl-C ends the process at once, which is acceptable.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    }
+    let options = PlanOptions {
+        timeout: Some(Duration::from_secs_f64(args.timeout)),
+        interrupt: Some(interrupt.clone()),
+        ..PlanOptions::default()
+    };
+
+    let mut csv = row::csv_header();
+    if let Some(path) = &args.csv {
+        // The header alone, so that an unwritable path stops the sweep before it starts.
+        if let Err(e) = write_atomically(path, csv.as_bytes()) {
+            eprintln!("error: cannot write {}: {e}", path.display());
+            return super::EXIT_BAD_INPUT;
+        }
+    }
+    let mut progress = Progress::new(jobs.len() as u64);
+    let mut failed = false;
+    // Rows of the table being printed, for its summary.
+    let mut group: Vec<Row> = vec![];
+    let end_group = |group: &mut Vec<Row>, progress: &Progress| {
+        if let Some(first) = group.first() {
+            let line = summary(first.table, group);
+            progress.suspend(|| {
+                if args.json {
+                    eprintln!("{line}");
+                } else {
+                    println!("{line}");
+                }
+            });
+        }
+        group.clear();
+    };
+    for (job, world) in jobs.iter().zip(&worlds) {
+        progress.set_message(job.name.clone());
+        if group.first().is_some_and(|r| r.table != job.table) {
+            end_group(&mut group, &progress);
+        }
+        if group.is_empty() && !args.json {
+            progress.suspend(|| {
+                println!("\n{}\n{}", title(job.table), row::text_header());
+            });
+        }
+        let row = row::measure(
+            &job.name,
+            job.table,
+            job.paper,
+            world,
+            &options,
+            args.repeat,
+            |r| {
+                if args.repeat > 1 {
+                    progress.set_message(format!("{} run {r}/{}", job.name, args.repeat));
+                }
+            },
+        );
+        progress.inc(1);
+        failed |= row.status == row::Status::Failed;
+        progress.suspend(|| {
+            if args.json {
+                // A row is plain data, which always serialises.
+                println!("{}", serde_json::to_string(&row).expect("row serialises"));
+            } else {
+                println!("{}", row::text_line(&row));
+            }
+        });
+        if let Some(path) = &args.csv {
+            csv.push_str(&row::csv_line(&row));
+            if let Err(e) = write_atomically(path, csv.as_bytes()) {
+                progress.finish_and_clear();
+                eprintln!("error: cannot write {}: {e}", path.display());
                 return super::EXIT_BAD_INPUT;
             }
-        };
-        if args
-            .filter
-            .as_ref()
-            .is_some_and(|f| !world.name.contains(f.as_str()))
-        {
-            continue;
         }
-        let options = PlanOptions {
-            timeout: Some(Duration::from_secs_f64(args.timeout)),
-            ..PlanOptions::default()
-        };
-        let mut runs = vec![];
-        for _ in 0..args.repeat {
-            match smcplan::plan(&world, &options) {
-                Ok(s) => runs.push(s),
-                Err(e) => {
-                    eprintln!("{}: {e}", world.name);
-                    failed = true;
-                    break;
-                }
-            }
-        }
-        if runs.is_empty() {
-            continue;
-        }
-        runs.sort_by(|a, b| a.stats.total_seconds.total_cmp(&b.stats.total_seconds));
-        let median = &runs[runs.len() / 2];
-        let (status, loop_start, recheck) = match &median.outcome {
-            Outcome::Sat(p) => (
-                "sat",
-                p.loop_start,
-                smcplan::plan::verify(&world, p).is_ok(),
-            ),
-            Outcome::Unsat => ("unsat", None, true),
-            Outcome::Unknown { .. } => ("unknown", None, true),
-        };
-        failed |= !recheck;
-        let s = &median.stats;
-        let row = Row {
-            world: world.name.clone(),
-            status: if recheck {
-                status.into()
-            } else {
-                "RECHECK-FAILED".into()
-            },
-            horizon: s.horizon * s.dwell,
-            loop_start,
-            median_total_seconds: s.total_seconds,
-            stats: s.clone(),
-            recheck,
-        };
-        if args.json {
-            // Plain data always serialises.
-            println!("{}", serde_json::to_string(&row).expect("row serialises"));
-        } else {
-            let ratio = if s.final_lp_seconds > 0.0 {
-                format!("{:.0}", s.total_seconds / s.final_lp_seconds)
-            } else {
-                "-".into()
-            };
-            println!(
-                "{:<22} {:>7} {:>2} {:>4} {:>4} {:>9.3} {:>8.3} {:>8.3} {:>5} {:>5} {:>6.1} {:>9.4} {:>7} {:>7} {:>6}",
-                row.world,
-                row.status,
-                s.dwell,
-                row.horizon,
-                loop_start.map_or("-".into(), |k| k.to_string()),
-                s.total_seconds,
-                s.sat_seconds,
-                s.convex_seconds,
-                s.iterations,
-                s.certificates,
-                100.0 * s.mean_certificate_fraction,
-                s.final_lp_seconds,
-                ratio,
-                s.boolean_variables,
-                s.real_variables
-            );
+        group.push(row);
+        if interrupt.load(Ordering::Relaxed) {
+            end_group(&mut group, &progress);
+            progress.finish_and_clear();
+            eprintln!("interrupted: the sweep stopped after {}", job.name);
+            return super::EXIT_NO_PLAN;
         }
     }
+    end_group(&mut group, &progress);
+    progress.finish_and_clear();
     if failed {
         super::EXIT_NO_PLAN
     } else {

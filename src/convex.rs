@@ -34,6 +34,21 @@ pub enum Guard {
         /// Cell id.
         cell: usize,
     },
+    /// Robot `robot` crosses from cell `from` at step t−1 to cell `to` at
+    /// step t: the last sample of step t−1 and the first of step t both lie
+    /// in the strip across the cells' shared edge (moved in by the margin),
+    /// so that the motion between them stays in the two cells and cannot cut
+    /// an obstacle's corner.
+    Passage {
+        /// Robot index.
+        robot: usize,
+        /// The step entered.
+        t: usize,
+        /// Cell left.
+        from: usize,
+        /// Cell entered.
+        to: usize,
+    },
     /// The lasso closes: x_L = x_{k−1} for every robot, with L = `horizon`.
     LoopClosure {
         /// The horizon L this loop literal belongs to.
@@ -60,7 +75,7 @@ impl Guard {
     /// The last step whose variables the guard's rows touch.
     pub fn time(&self) -> usize {
         match *self {
-            Guard::InCell { t, .. } | Guard::Separation { t, .. } => t,
+            Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => t,
             Guard::LoopClosure { horizon, .. } => horizon,
         }
     }
@@ -69,7 +84,9 @@ impl Guard {
     pub fn shifted_back(&self, by: usize) -> Guard {
         let mut g = *self;
         match &mut g {
-            Guard::InCell { t, .. } | Guard::Separation { t, .. } => *t -= by,
+            Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => {
+                *t -= by
+            }
             Guard::LoopClosure { .. } => {}
         }
         g
@@ -79,7 +96,9 @@ impl Guard {
     pub fn shifted_forward(&self, by: usize) -> Guard {
         let mut g = *self;
         match &mut g {
-            Guard::InCell { t, .. } | Guard::Separation { t, .. } => *t += by,
+            Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => {
+                *t += by
+            }
             Guard::LoopClosure { .. } => {}
         }
         g
@@ -91,7 +110,9 @@ impl Guard {
         let move_by = |t: usize| usize::try_from(t as isize + by).ok();
         let mut g = *self;
         match &mut g {
-            Guard::InCell { t, .. } | Guard::Separation { t, .. } => *t = move_by(*t)?,
+            Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => {
+                *t = move_by(*t)?
+            }
             Guard::LoopClosure { horizon, k } => {
                 *horizon = move_by(*horizon)?;
                 *k = move_by(*k).filter(|&k| k >= 1)?;
@@ -108,6 +129,12 @@ impl Guard {
                 robot: map[robot],
                 t,
                 cell,
+            },
+            Guard::Passage { robot, t, from, to } => Guard::Passage {
+                robot: map[robot],
+                t,
+                from,
+                to,
             },
             Guard::LoopClosure { .. } => *self,
             Guard::Separation {
@@ -142,7 +169,7 @@ impl Guard {
     /// Whether the guard constrains robot `i`.
     pub fn involves(&self, i: usize) -> bool {
         match *self {
-            Guard::InCell { robot, .. } => robot == i,
+            Guard::InCell { robot, .. } | Guard::Passage { robot, .. } => robot == i,
             Guard::LoopClosure { .. } => true,
             Guard::Separation { a, b, .. } => a == i || b == i,
         }
@@ -384,6 +411,30 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
                 }
             }
         }
+        Guard::Passage { robot, t, from, to } => {
+            if !included(robot) {
+                return;
+            }
+            let Some((e1, e2)) = world.cells[from]
+                .polygon
+                .shared_segment(&world.cells[to].polygon)
+            else {
+                return;
+            };
+            let len = ((e2[0] - e1[0]).powi(2) + (e2[1] - e1[1]).powi(2)).sqrt();
+            let u = [(e2[0] - e1[0]) / len, (e2[1] - e1[1]) / len];
+            let m = world.planner.margin;
+            // (p − e1)·u ≥ m and (e2 − p)·u ≥ m, i.e. −u·p ≤ −(u·e1 + m) and u·p ≤ u·e2 − m.
+            let (u1, u2) = (u[0] * e1[0] + u[1] * e1[1], u[0] * e2[0] + u[1] * e2[1]);
+            for s in [(t - 1) * layout.dwell, (t - 1) * layout.dwell + 1] {
+                let (px, py) = (
+                    layout.pos(world, robot, s, 0),
+                    layout.pos(world, robot, s, 1),
+                );
+                rows.le(vec![(px, -u[0]), (py, -u[1])], -(u1 + m), Some(g));
+                rows.le(vec![(px, u[0]), (py, u[1])], u2 - m, Some(g));
+            }
+        }
         Guard::LoopClosure { horizon, k } => {
             for &i in &layout.robots {
                 for c in 0..world.robots[i].state_dim() {
@@ -407,12 +458,17 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
             }
             // sign (p_a − p_b) ≥ ε  ⇔  −sign p_a + sign p_b ≤ −ε
             let sign = if positive { 1.0 } else { -1.0 };
-            for s in layout.samples(t) {
+            // One sample beyond the step on both sides: every pair of
+            // consecutive samples then shares a separating direction, so the
+            // robots cannot pass through each other between samples.
+            let first = (t - 1) * layout.dwell;
+            let last = (t * layout.dwell + 1).min(layout.horizon);
+            for s in first..=last {
                 let terms = vec![
                     (layout.pos(world, a, s, axis), -sign),
                     (layout.pos(world, b, s, axis), sign),
                 ];
-                rows.le(terms, -world.epsilon, Some(g));
+                rows.le(terms, -planned_separation(world), Some(g));
             }
         }
     }
@@ -656,6 +712,17 @@ pub fn certificate(
     }
     set.sort_unstable();
     confirmed.then_some(set)
+}
+
+/// Extra separation the plan keeps beyond ε, in metres: between two samples
+/// the motion bends away from the chord (by at most ū·dt²/8 per robot for a
+/// double integrator, 0.006 m at the shipped bounds) and tracking adds its
+/// error, so a plan exactly ε apart at its samples comes closer in between.
+pub const SEPARATION_SLACK: f64 = 0.02;
+
+/// The ∞-norm separation the planner asks of robots in nearby cells.
+pub fn planned_separation(world: &World) -> f64 {
+    world.epsilon + SEPARATION_SLACK
 }
 
 /// Steps of free run-in before a shift-invariant pattern: the pattern's first

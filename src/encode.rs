@@ -128,6 +128,9 @@ pub struct Encoding<'w> {
     pi: Vec<Vec<Vec<Lit>>>,
     /// `atom_lits[t][a]`: atom a of the formula at step t.
     atom_lits: Vec<Vec<Lit>>,
+    /// Passage literals per (robot, t, from, to): true when the robot moves
+    /// from cell `from` at t−1 to the adjacent cell `to` at t.
+    passage: HashMap<(usize, usize, usize, usize), Lit>,
     /// Collision literals per (a, b, t): [x+, x−, y+, y−].
     separation: HashMap<(usize, usize, usize), [Lit; 4]>,
     /// Pairs of cells closer than ε (by id), including (j, j).
@@ -154,7 +157,7 @@ impl<'w> Encoding<'w> {
         let mut close_cells = vec![];
         for (j, cj) in world.cells.iter().enumerate() {
             for (k, ck) in world.cells.iter().enumerate() {
-                if cj.polygon.distance_inf(&ck.polygon) < world.epsilon {
+                if cj.polygon.distance_inf(&ck.polygon) < crate::convex::planned_separation(world) {
                     close_cells.push((j, k));
                 }
             }
@@ -167,6 +170,7 @@ impl<'w> Encoding<'w> {
             pi: vec![vec![]; world.robots.len()],
             atom_lits: vec![],
             separation: HashMap::new(),
+            passage: HashMap::new(),
             close: close_cells.iter().copied().collect(),
             close_cells,
             horizons: HashMap::new(),
@@ -234,6 +238,21 @@ impl<'w> Encoding<'w> {
                         },
                     );
                 }
+                // Passages: moving from j to a neighbour k forces the passage literal.
+                for (j, cell) in world.cells.iter().enumerate() {
+                    for &k in cell.neighbours.iter().filter(|&&k| k != j) {
+                        let tau = self.new_lit();
+                        self.clause(&[tau, !self.pi[i][t - 1][j], !lits[k]]);
+                        let guard = Guard::Passage {
+                            robot: i,
+                            t,
+                            from: j,
+                            to: k,
+                        };
+                        self.guard_of.insert(tau, guard);
+                        self.passage.insert((i, t, j, k), tau);
+                    }
+                }
             }
             self.pi[i].push(lits);
         }
@@ -297,7 +316,7 @@ impl<'w> Encoding<'w> {
         let mut involved: Vec<usize> = vec![];
         for g in pattern {
             match *g {
-                Guard::InCell { robot, .. } => involved.push(robot),
+                Guard::InCell { robot, .. } | Guard::Passage { robot, .. } => involved.push(robot),
                 Guard::Separation { a, b, .. } => involved.extend([a, b]),
                 Guard::LoopClosure { .. } => return vec![pattern.to_vec()],
             }
@@ -385,6 +404,9 @@ impl<'w> Encoding<'w> {
             } => {
                 let lits = self.separation.get(&(a, b, t))?;
                 Some(lits[2 * axis + usize::from(!positive)])
+            }
+            Guard::Passage { robot, t, from, to } => {
+                self.passage.get(&(robot, t, from, to)).copied()
             }
             Guard::LoopClosure { horizon, k } => {
                 self.horizons.get(&horizon)?.loops.get(k).copied().flatten()
@@ -686,12 +708,23 @@ impl<'w> Encoding<'w> {
         let is_true = |lit: Lit| truth[lit.index()] == lit.is_positive();
         let mut guards = vec![];
         for i in 0..self.world.robots.len() {
+            let mut previous = self.world.start_cell(i);
             for t in 1..=horizon {
-                for &lit in &self.pi[i][t] {
+                let mut here = previous;
+                for (j, &lit) in self.pi[i][t].iter().enumerate() {
                     if is_true(lit) {
                         guards.push((lit, self.guard_of[&lit]));
+                        here = j;
                     }
                 }
+                // Only the passage actually taken: the others may be true
+                // spuriously and can be flipped to false.
+                if here != previous {
+                    if let Some(&tau) = self.passage.get(&(i, t, previous, here)) {
+                        guards.push((tau, self.guard_of[&tau]));
+                    }
+                }
+                previous = here;
             }
         }
         // Separations: only where the robots' cells are closer than ε, and

@@ -11,12 +11,17 @@
 
 pub mod convex;
 pub mod encode;
+pub mod log;
 pub mod ltl;
 pub mod plan;
 pub mod report;
+pub mod sim;
 pub mod smc;
+pub mod verdict;
 pub mod world;
 
 pub use plan::Plan;
+pub use sim::{execute, Execution, SimError, SimOptions};
 pub use smc::{plan, Learnt, Outcome, PlanError, PlanOptions, Solved, Stats};
+pub use verdict::{verdict, Verdict};
 pub use world::{World, WorldError};

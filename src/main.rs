@@ -12,6 +12,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 mod bench;
+mod cli_run;
 
 /// Exit code: a plan was found (or, for `bench`, every row went through).
 const EXIT_OK: u8 = 0;
@@ -41,8 +42,18 @@ enum Command {
     /// Exit codes: 0 plan found, 1 no plan (unsat or unknown), 2 bad input,
     /// 3 internal error.
     Plan(PlanArgs),
-    /// Time the planner on world files (default: every shipped world), in release mode.
+    /// Time the planner on the paper's Tables I–III (generated), or on world files, in release mode.
     Bench(bench::BenchArgs),
+    /// Plan (or load a plan), execute it in rigid-body physics, check every physics
+    /// step, write an MCAP log and print the verdict.
+    ///
+    /// Exit codes: 0 the executed run satisfies the mission and every safety check,
+    /// 1 it does not (or there is no plan), 2 bad input, 3 internal error.
+    Run(cli_run::RunArgs),
+    /// Recompute the verdict of a recorded run from its MCAP log alone.
+    ///
+    /// Exit codes: 0 satisfied, 1 violated, 2 not a complete run log.
+    Check(cli_run::CheckArgs),
 }
 
 #[derive(clap::Args)]
@@ -75,6 +86,8 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Plan(args) => ExitCode::from(run_plan(&args)),
         Command::Bench(args) => ExitCode::from(bench::run(&args)),
+        Command::Run(args) => ExitCode::from(cli_run::run(&args)),
+        Command::Check(args) => ExitCode::from(cli_run::check(&args)),
     }
 }
 

@@ -634,7 +634,7 @@ fn warning_for_obstacle_over_region() {
 fn warnings_for_margins_and_footprints() {
     warned(
         &edit("start = [0.5, 0.5]", "start = [0.5, 0.02]"),
-        "robot `r1` starts 0.030 m closer to an edge",
+        "robot `r1` starts 0.080 m closer to an edge",
     );
     warned(
         &edit(

@@ -598,7 +598,7 @@ fn every_shipped_world_is_planned_here() {
 
 fn guard_time(g: &Guard) -> usize {
     match *g {
-        Guard::InCell { t, .. } | Guard::Separation { t, .. } => t,
+        Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => t,
         Guard::LoopClosure { horizon, .. } => horizon,
     }
 }
@@ -610,6 +610,17 @@ fn moved(g: &Guard, from: usize, to: usize, map: &[usize]) -> Guard {
             robot: map[robot],
             t: t - from + to,
             cell,
+        },
+        Guard::Passage {
+            robot,
+            t,
+            from: a,
+            to: b,
+        } => Guard::Passage {
+            robot: map[robot],
+            t: t - from + to,
+            from: a,
+            to: b,
         },
         Guard::Separation {
             a,
@@ -646,7 +657,7 @@ fn renamings(world: &World, guards: &[Guard]) -> Vec<Vec<usize>> {
     let mut involved: Vec<usize> = vec![];
     for g in guards {
         match *g {
-            Guard::InCell { robot, .. } => involved.push(robot),
+            Guard::InCell { robot, .. } | Guard::Passage { robot, .. } => involved.push(robot),
             Guard::Separation { a, b, .. } => involved.extend([a, b]),
             Guard::LoopClosure { .. } => {}
         }
@@ -732,6 +743,12 @@ fn certificates_are_sound(file: &str) {
                             robot,
                             t: t + shift,
                             cell,
+                        },
+                        Guard::Passage { robot, t, from, to } => Guard::Passage {
+                            robot,
+                            t: t + shift,
+                            from,
+                            to,
                         },
                         Guard::Separation {
                             a,

@@ -462,6 +462,37 @@ impl Polygon {
             .sum()
     }
 
+    /// The longest boundary segment this polygon shares with `other` (an
+    /// edge of each, running opposite ways), as its two end points; `None`
+    /// when they share no segment of positive length.
+    pub fn shared_segment(&self, other: &Polygon) -> Option<([f64; 2], [f64; 2])> {
+        let mut best: Option<([f64; 2], [f64; 2], f64)> = None;
+        for k in 0..self.vertices.len() {
+            let (a, b) = self.edge(k);
+            let Some(h) = HalfPlane::left_of(a, b) else {
+                continue;
+            };
+            let dir = [-h.normal[1], h.normal[0]];
+            let (sa, sb) = (dot(dir, a), dot(dir, b));
+            for j in 0..other.vertices.len() {
+                let (p, q) = other.edge(j);
+                if h.signed_distance(p).abs() > 1e-9 || h.signed_distance(q).abs() > 1e-9 {
+                    continue;
+                }
+                let (sp, sq) = (dot(dir, p), dot(dir, q));
+                if sq >= sp {
+                    continue;
+                }
+                let (from, to) = (sa.max(sq), sb.min(sp));
+                if to - from > best.map_or(0.0, |b| b.2) {
+                    let at = |s: f64| [a[0] + dir[0] * (s - sa), a[1] + dir[1] * (s - sa)];
+                    best = Some((at(from), at(to), to - from));
+                }
+            }
+        }
+        best.map(|(p, q, _)| (p, q))
+    }
+
     /// Length of the part of segment `a → b` (an edge of a polygon on the
     /// other side) that coincides with an edge of this polygon running the
     /// opposite way.

@@ -118,7 +118,7 @@ impl Default for PlannerConfig {
         PlannerConfig {
             max_horizon: 60,
             timeout_s: 120.0,
-            margin: 0.05,
+            margin: 0.1,
             dwell: 1,
         }
     }

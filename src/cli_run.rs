@@ -1,0 +1,273 @@
+//! `smcplan run` (plan or load a plan, execute it in physics, log it, judge
+//! it) and `smcplan check` (judge a recorded run again from its log alone).
+
+use smcplan::log::{write_run, Log, LogError, Run};
+use smcplan::report::PlanReport;
+use smcplan::{Outcome, Plan, PlanOptions, SimError, SimOptions, Verdict, World};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Exit code: satisfied.
+const EXIT_OK: u8 = 0;
+/// Exit code: violated (or no plan to run).
+const EXIT_VIOLATED: u8 = 1;
+/// Exit code: bad input.
+const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code: internal error.
+const EXIT_INTERNAL: u8 = 3;
+
+/// Arguments of `smcplan run`.
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// The world file (TOML; see the README for the format).
+    world: PathBuf,
+    /// Execute this plan (the JSON of `smcplan plan --json`/`--out`, or a bare
+    /// plan) instead of planning; it must belong to the world and pass the
+    /// independent re-check.
+    #[arg(long, value_name = "FILE")]
+    plan: Option<PathBuf>,
+    /// Write the log here instead of `logs/<world>-<UTC time>.mcap`.
+    #[arg(long, value_name = "FILE")]
+    log: Option<PathBuf>,
+    /// Extra passes of the plan's loop after the prefix.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    loops: usize,
+    /// Feed-forward only: no feedback on the tracking error.
+    #[arg(long)]
+    open_loop: bool,
+    /// Standard deviation of random disturbance forces (N per axis; robots have mass 1 kg).
+    #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
+    noise: f64,
+    /// Seed of the disturbance forces.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
+    /// Physics rate in Hz (the step is dt / ⌈dt · rate⌉).
+    #[arg(long, value_name = "HZ", default_value_t = 100.0)]
+    rate: f64,
+    /// Print one JSON object (the verdict and the log's path) instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `smcplan check`.
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// The log (an MCAP file written by `smcplan run`).
+    log: PathBuf,
+    /// Print one JSON object (the verdict) instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+fn ctrl_c_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // A second handler cannot be installed in this process; running still works without one.
+    let _ = ctrlc::set_handler(move || f.store(true, Ordering::Relaxed));
+    flag
+}
+
+/// Reads `--plan`: a `PlanReport` (status sat) or a bare plan.
+fn read_plan(path: &Path) -> Result<Plan, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the plan ({e})", path.display()))?;
+    if let Ok(report) = serde_json::from_str::<PlanReport>(&text) {
+        return report.plan().ok_or_else(|| {
+            format!(
+                "{}: the plan file says `{}`, not `sat`: there is no plan in it",
+                path.display(),
+                report.status
+            )
+        });
+    }
+    serde_json::from_str::<Plan>(&text).map_err(|e| {
+        format!(
+            "{}: not a plan (neither the JSON of `smcplan plan --json` nor a bare plan): {e}",
+            path.display()
+        )
+    })
+}
+
+/// `smcplan run`.
+pub fn run(args: &RunArgs) -> u8 {
+    let world = match World::from_file(&args.world) {
+        Ok(w) => w,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    for w in &world.warnings {
+        eprintln!("warning: {}: {w}", args.world.display());
+    }
+    let interrupt = ctrl_c_flag();
+    let options = SimOptions {
+        rate: args.rate,
+        loops: args.loops,
+        open_loop: args.open_loop,
+        noise_sigma: args.noise,
+        seed: args.seed,
+        interrupt: Some(interrupt.clone()),
+        ..SimOptions::default()
+    };
+    if let Err(e) = options.validate() {
+        eprintln!("error: {e}");
+        return EXIT_BAD_INPUT;
+    }
+    let plan = match &args.plan {
+        Some(path) => {
+            let plan = match read_plan(path) {
+                Ok(p) => p,
+                Err(m) => {
+                    eprintln!("error: {m}");
+                    return EXIT_BAD_INPUT;
+                }
+            };
+            if let Err(e) = smcplan::sim::check_plan(&world, &plan) {
+                eprintln!("error: {}: {e}", path.display());
+                return EXIT_BAD_INPUT;
+            }
+            if let Err(problems) = smcplan::plan::verify(&world, &plan) {
+                eprintln!(
+                    "error: {}: the plan fails the independent re-check against {}:",
+                    path.display(),
+                    args.world.display()
+                );
+                for p in problems {
+                    eprintln!("  {p}");
+                }
+                return EXIT_BAD_INPUT;
+            }
+            plan
+        }
+        None => {
+            let plan_options = PlanOptions {
+                interrupt: Some(interrupt.clone()),
+                ..PlanOptions::default()
+            };
+            let solved = match smcplan::plan(&world, &plan_options) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: {}: {e}", args.world.display());
+                    return EXIT_INTERNAL;
+                }
+            };
+            match solved.outcome {
+                Outcome::Sat(plan) => plan,
+                Outcome::Unsat => {
+                    eprintln!(
+                        "{}: unsat: no plan up to horizon {}; nothing to run",
+                        world.name, solved.stats.horizon
+                    );
+                    return EXIT_VIOLATED;
+                }
+                Outcome::Unknown { reason } => {
+                    eprintln!("{}: unknown ({reason}); nothing to run", world.name);
+                    return EXIT_VIOLATED;
+                }
+            }
+        }
+    };
+    let execution = match smcplan::execute(&world, &plan, &options) {
+        Ok(x) => x,
+        Err(SimError::Interrupted) => {
+            eprintln!("interrupted; no log written");
+            return EXIT_VIOLATED;
+        }
+        Err(e) => {
+            eprintln!("error: {}: {e}", args.world.display());
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let verdict = smcplan::verdict(&world, &execution);
+    let run = Run {
+        world: &world,
+        plan: &plan,
+        execution: &execution,
+        verdict: &verdict,
+    };
+    let path = match write_run(&run, args.log.as_deref(), Some(&interrupt)) {
+        Ok(p) => p,
+        Err(LogError::Interrupted) => {
+            eprintln!("interrupted; no log written");
+            return EXIT_VIOLATED;
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let speed = if execution.wall_seconds > 0.0 {
+        execution.duration() / execution.wall_seconds
+    } else {
+        f64::INFINITY
+    };
+    if args.json {
+        let out = serde_json::json!({
+            "world": world.name,
+            "satisfied": verdict.satisfied(),
+            "log": path.display().to_string(),
+            "verdict": verdict,
+            "sim_wall_seconds": execution.wall_seconds,
+        });
+        println!("{out:#}");
+    } else {
+        print!("{verdict}");
+        println!(
+            "  simulated {:.2} s in {:.3} s of wall time ({:.0}× real time)",
+            execution.duration(),
+            execution.wall_seconds,
+            speed
+        );
+        println!("log: {}", path.display());
+    }
+    exit_code(&verdict)
+}
+
+fn exit_code(verdict: &Verdict) -> u8 {
+    if verdict.satisfied() {
+        EXIT_OK
+    } else {
+        EXIT_VIOLATED
+    }
+}
+
+/// `smcplan check`.
+pub fn check(args: &CheckArgs) -> u8 {
+    let log = match Log::open(&args.log) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let verdict = match log.verdict() {
+        Ok(v) => v,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let agrees = log.recorded_verdict.as_ref() == Some(&verdict);
+    if args.json {
+        let out = serde_json::json!({
+            "log": args.log.display().to_string(),
+            "satisfied": verdict.satisfied(),
+            "agrees_with_recorded": agrees,
+            "verdict": verdict,
+        });
+        println!("{out:#}");
+    } else {
+        print!("{verdict}");
+        match &log.recorded_verdict {
+            Some(_) if agrees => println!("  (the same verdict as recorded in the log)"),
+            Some(v) => println!(
+                "  note: the log recorded a different verdict ({}); the one above is recomputed from the recorded states",
+                if v.satisfied() { "satisfied" } else { "violated" }
+            ),
+            None => println!("  note: the log holds no readable recorded verdict"),
+        }
+    }
+    exit_code(&verdict)
+}

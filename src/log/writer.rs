@@ -1,0 +1,246 @@
+//! A small MCAP writer that never leaves a partial file under its final name:
+//! it writes to a hidden temporary file beside the target and renames it into
+//! place when the file is complete. Dropping a [`LogWriter`] without
+//! [`LogWriter::finish`] (an error, a panic, Ctrl-C) deletes the temporary file.
+
+use super::LogError;
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Attachment, WriteOptions, Writer};
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use tempfile::NamedTempFile;
+
+/// A channel registered with [`LogWriter::channel`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ChannelId {
+    id: u16,
+}
+
+/// What a channel carries: the topic, the schema (name, encoding, text) and
+/// the message encoding.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelSpec {
+    /// The topic (`/robots/r1/state`).
+    pub topic: String,
+    /// The schema's name (`smcplan.RobotState`).
+    pub schema_name: String,
+    /// The schema encoding (`jsonschema`, `protobuf`, …).
+    pub schema_encoding: String,
+    /// The schema itself.
+    pub schema: Vec<u8>,
+    /// The message encoding (`json`, `protobuf`, …).
+    pub message_encoding: String,
+}
+
+/// Where the finished file goes.
+#[derive(Debug, Clone)]
+enum Target {
+    /// Exactly this path, replacing a file already there.
+    Replace(PathBuf),
+    /// This path, or with `-2`, `-3`, … before the extension if it exists.
+    Fresh(PathBuf),
+}
+
+/// An MCAP file being written (see the module documentation).
+pub struct LogWriter {
+    writer: Option<Writer<BufWriter<NamedTempFile>>>,
+    target: Target,
+    sequences: BTreeMap<u16, u32>,
+}
+
+impl LogWriter {
+    /// Starts a log that will replace `path` when finished.
+    pub fn create(path: &Path) -> Result<LogWriter, LogError> {
+        LogWriter::start(Target::Replace(path.to_path_buf()))
+    }
+
+    /// Starts a log that will be written at `path`, or beside it with a
+    /// numeric suffix if a file of that name exists by then.
+    pub fn create_fresh(path: &Path) -> Result<LogWriter, LogError> {
+        LogWriter::start(Target::Fresh(path.to_path_buf()))
+    }
+
+    fn start(target: Target) -> Result<LogWriter, LogError> {
+        let path = match &target {
+            Target::Replace(p) | Target::Fresh(p) => p.clone(),
+        };
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let io = |e: std::io::Error| LogError::Io {
+            path: path.clone(),
+            message: e.to_string(),
+        };
+        std::fs::create_dir_all(&dir).map_err(io)?;
+        let stem = path
+            .file_name()
+            .map_or_else(|| "log".to_string(), |s| s.to_string_lossy().into_owned());
+        let prefix = format!(".{stem}.");
+        let tmp = tempfile::Builder::new()
+            .prefix(&prefix)
+            .suffix(".part")
+            .tempfile_in(&dir)
+            .map_err(io)?;
+        let options = WriteOptions::new()
+            .compression(None)
+            .profile("")
+            .library(concat!("smcplan/", env!("CARGO_PKG_VERSION")));
+        let writer = options
+            .create(BufWriter::new(tmp))
+            .map_err(|e| LogError::Mcap {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+        Ok(LogWriter {
+            writer: Some(writer),
+            target,
+            sequences: BTreeMap::new(),
+        })
+    }
+
+    fn path(&self) -> &Path {
+        match &self.target {
+            Target::Replace(p) | Target::Fresh(p) => p,
+        }
+    }
+
+    fn mcap_error(&self, e: mcap::McapError) -> LogError {
+        LogError::Mcap {
+            path: self.path().to_path_buf(),
+            message: e.to_string(),
+        }
+    }
+
+    fn inner(&mut self) -> &mut Writer<BufWriter<NamedTempFile>> {
+        // `writer` is only taken by `finish`, which consumes `self`.
+        self.writer
+            .as_mut()
+            .expect("the writer is open until finish")
+    }
+
+    /// Registers a channel (and its schema) and returns its id.
+    pub fn channel(&mut self, spec: &ChannelSpec) -> Result<ChannelId, LogError> {
+        let w = self.inner();
+        let schema = w.add_schema(&spec.schema_name, &spec.schema_encoding, &spec.schema);
+        let result = schema.and_then(|schema| {
+            w.add_channel(
+                schema,
+                &spec.topic,
+                &spec.message_encoding,
+                &BTreeMap::new(),
+            )
+        });
+        match result {
+            Ok(id) => Ok(ChannelId { id }),
+            Err(e) => Err(self.mcap_error(e)),
+        }
+    }
+
+    /// Writes one message on `channel` at `log_time` (nanoseconds of simulation time).
+    pub fn write(
+        &mut self,
+        channel: ChannelId,
+        log_time: u64,
+        data: &[u8],
+    ) -> Result<(), LogError> {
+        let seq = self.sequences.entry(channel.id).or_insert(0);
+        *seq += 1;
+        let header = MessageHeader {
+            channel_id: channel.id,
+            sequence: *seq,
+            log_time,
+            publish_time: log_time,
+        };
+        let r = self.inner().write_to_known_channel(&header, data);
+        r.map_err(|e| self.mcap_error(e))
+    }
+
+    /// Embeds a file as an attachment.
+    pub fn attach(&mut self, name: &str, media_type: &str, data: &[u8]) -> Result<(), LogError> {
+        let attachment = Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.to_string(),
+            media_type: media_type.to_string(),
+            data: Cow::Borrowed(data),
+        };
+        let r = self.inner().attach(&attachment);
+        r.map_err(|e| self.mcap_error(e))
+    }
+
+    /// Writes a metadata record: a name and string pairs.
+    pub fn metadata(
+        &mut self,
+        name: &str,
+        pairs: BTreeMap<String, String>,
+    ) -> Result<(), LogError> {
+        let metadata = Metadata {
+            name: name.to_string(),
+            metadata: pairs,
+        };
+        let r = self.inner().write_metadata(&metadata);
+        r.map_err(|e| self.mcap_error(e))
+    }
+
+    /// Completes the file (summary, footer), syncs it and renames it into
+    /// place; returns the final path.
+    pub fn finish(mut self) -> Result<PathBuf, LogError> {
+        let path = self.path().to_path_buf();
+        let io = |e: std::io::Error| LogError::Io {
+            path: path.clone(),
+            message: e.to_string(),
+        };
+        let mut writer = self.writer.take().expect("the writer is open until finish");
+        writer.finish().map_err(|e| LogError::Mcap {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        let tmp = writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| io(e.into_error()))?;
+        // A temporary file is private (0600); a log is an ordinary file.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::Permissions::from_mode(0o644);
+            tmp.as_file().set_permissions(mode).map_err(io)?;
+        }
+        tmp.as_file().sync_all().map_err(io)?;
+        match &self.target {
+            Target::Replace(p) => {
+                tmp.persist(p).map_err(|e| io(e.error))?;
+                Ok(p.clone())
+            }
+            Target::Fresh(p) => {
+                let mut tmp = tmp;
+                for n in 1..1000 {
+                    let candidate = if n == 1 { p.clone() } else { numbered(p, n) };
+                    match tmp.persist_noclobber(&candidate) {
+                        Ok(_) => return Ok(candidate),
+                        Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => {
+                            tmp = e.file;
+                        }
+                        Err(e) => return Err(io(e.error)),
+                    }
+                }
+                Err(io(std::io::Error::other("too many logs of the same name")))
+            }
+        }
+    }
+}
+
+/// `dir/name-N.ext` for `dir/name.ext`.
+fn numbered(path: &Path, n: usize) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let name = match path.extension() {
+        Some(ext) => format!("{stem}-{n}.{}", ext.to_string_lossy()),
+        None => format!("{stem}-{n}"),
+    };
+    path.with_file_name(name)
+}

@@ -1,0 +1,462 @@
+//! Execution: a plan driven through rigid-body physics (rapier2d), checked at
+//! every physics step (parry2d).
+//!
+//! The world's obstacles and the workspace walls are static colliders; each
+//! robot is a dynamic body of mass [`ROBOT_MASS`] with a square footprint of
+//! half-extent [`crate::world::Robot::footprint`], rotations locked (so the
+//! footprint stays axis-aligned and ∞-norm separation is footprint distance).
+//! There is no gravity, friction or restitution.
+//!
+//! The plan's inputs are held over each `dt` (zero-order hold). A robot
+//! with a chain of K ≥ 2 integrators per axis is driven by a force: the
+//! commanded acceleration is the feed-forward of the plan's continuous-time
+//! reference (for K = 2 the input itself; for K ≥ 3 the mean over the physics
+//! step of an actuator state that integrates the plan's input through the
+//! derivatives 2..K−1) plus PD feedback on the position and velocity error
+//! against the exact zero-order-hold trajectory between samples. A robot with
+//! one integrator is driven by velocity: the input plus P feedback on
+//! position. Commands beyond the input bound ū saturate (K ≤ 2), as an
+//! actuator would. `open_loop` drops the feedback.
+//!
+//! The lasso is executed: the prefix 0..L, then the loop (steps k−1..L)
+//! `loops` more times. Seeded Gaussian disturbance forces can be added.
+//!
+//! [`checks`] holds the safety checks; [`mod@reference`] the schedule and the
+//! continuous-time reference.
+
+pub mod checks;
+mod physics;
+pub mod reference;
+
+pub use checks::{Extreme, LabelChange, RobotFacts, SafetyReport, Violated, Violation};
+pub use reference::Schedule;
+
+use crate::plan::Plan;
+use crate::world::World;
+use reference::{chain_order, Reference};
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Mass of every robot body in kg: forces in N are accelerations in m/s².
+pub const ROBOT_MASS: f64 = 1.0;
+
+/// How to execute a plan. Missing fields take their defaults when read
+/// back from a log.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SimOptions {
+    /// Physics rate in Hz (default 100). The physics step is
+    /// dt / ⌈dt · rate⌉, so that the plan's samples fall on physics steps.
+    pub rate: f64,
+    /// How many more times the loop is executed after the prefix (default 1).
+    pub loops: usize,
+    /// Feed-forward only: no feedback on the tracking error.
+    pub open_loop: bool,
+    /// Proportional gain on the position error, 1/s², for force-driven
+    /// robots (default 4).
+    pub position_gain: f64,
+    /// Derivative gain on the velocity error, 1/s, for force-driven robots
+    /// (default 4; with the default `position_gain`, critically damped).
+    pub velocity_gain: f64,
+    /// Proportional gain on the position error, 1/s, for velocity-driven
+    /// (first-order) robots (default 2).
+    pub first_order_gain: f64,
+    /// Standard deviation in N of the disturbance force on each axis of each
+    /// robot (default 0: none).
+    pub noise_sigma: f64,
+    /// Seconds each disturbance force is held before a new one is drawn
+    /// (default 0.1; at least one physics step).
+    pub noise_hold: f64,
+    /// Seed of the disturbance generator (ChaCha8).
+    pub seed: u64,
+    /// Set from elsewhere (Ctrl-C) to stop the execution with [`SimError::Interrupted`].
+    #[serde(skip)]
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            rate: 100.0,
+            loops: 1,
+            open_loop: false,
+            position_gain: 4.0,
+            velocity_gain: 4.0,
+            first_order_gain: 2.0,
+            noise_sigma: 0.0,
+            noise_hold: 0.1,
+            seed: 0,
+            interrupt: None,
+        }
+    }
+}
+
+impl SimOptions {
+    /// Physics steps per plan sample for a plan step `dt`.
+    pub fn steps_per_sample(&self, dt: f64) -> usize {
+        ((dt * self.rate - 1e-9).ceil() as usize).max(1)
+    }
+
+    /// Checks that every option is in range.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |what: &str| Err(SimError::BadOptions(what.to_string()));
+        if !(self.rate.is_finite() && self.rate > 0.0) {
+            return bad("the physics rate must be a positive number of Hz");
+        }
+        if self.rate > 100_000.0 {
+            return bad("the physics rate must be at most 100000 Hz");
+        }
+        for (name, v) in [
+            ("position gain", self.position_gain),
+            ("velocity gain", self.velocity_gain),
+            ("first-order gain", self.first_order_gain),
+            ("noise sigma", self.noise_sigma),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(&format!("the {name} must be a finite number ≥ 0"));
+            }
+        }
+        if !(self.noise_hold.is_finite() && self.noise_hold > 0.0) {
+            return bad("the noise hold time must be a positive number of seconds");
+        }
+        if self.loops > 1000 {
+            return bad("at most 1000 loop repetitions");
+        }
+        Ok(())
+    }
+}
+
+/// Why a plan could not be executed.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum SimError {
+    /// The plan does not belong to the world (robots, dimensions, sizes, dt).
+    #[error("the plan does not belong to the world: {0}")]
+    PlanMismatch(String),
+    /// A robot's dynamics are not an integrator chain, which the executor needs
+    /// for the plan's continuous-time reference.
+    #[error("robot `{robot}`: only integrator-chain dynamics can be executed (give `integrators = K` in the world file)")]
+    UnsupportedDynamics {
+        /// The robot.
+        robot: String,
+    },
+    /// Options out of range.
+    #[error("bad simulation options: {0}")]
+    BadOptions(String),
+    /// Stopped from outside (Ctrl-C).
+    #[error("interrupted")]
+    Interrupted,
+}
+
+/// One robot's state at one physics frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Frame {
+    /// Simulation time in seconds.
+    pub t: f64,
+    /// The executed state in the order of the dynamics: position and velocity
+    /// of the body (`[x, y]` for a first-order robot, `[x, y, x', y']` for
+    /// two integrators), then for K ≥ 3 the commanded acceleration
+    /// (feed-forward plus feedback) and the actuator's higher derivatives.
+    pub state: Vec<f64>,
+    /// The input applied from this frame to the next: the commanded velocity
+    /// (K = 1), the commanded acceleration (K = 2, after saturation), or the
+    /// plan's input fed to the actuator (K ≥ 3). The last frame repeats the
+    /// last step's input.
+    pub input: Vec<f64>,
+    /// The reference position of the plan at this time.
+    pub reference: [f64; 2],
+    /// What the physics pushed the robot away from during the physics step
+    /// that ended at this frame (a contact impulse): obstacle names,
+    /// [`WORKSPACE`] for the walls, other robots' names; sorted.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub contacts: Vec<String>,
+}
+
+/// The name of the workspace walls in contacts and clearances (not a valid
+/// world-file name, so it cannot clash with one).
+pub const WORKSPACE: &str = "workspace boundary";
+
+/// One robot's executed trace.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotTrace {
+    /// The robot's name.
+    pub name: String,
+    /// Its integrator-chain order K.
+    pub order: usize,
+    /// One frame per physics step, and the initial one.
+    pub frames: Vec<Frame>,
+}
+
+/// An executed plan: the trace of every robot and what the checks found.
+#[derive(Debug, Clone)]
+pub struct Execution {
+    /// The world's name.
+    pub world: String,
+    /// The options it ran with.
+    pub options: SimOptions,
+    /// The plan's sampling time (s).
+    pub dt: f64,
+    /// The physics step (s).
+    pub step: f64,
+    /// Physics steps per plan step.
+    pub steps_per_sample: usize,
+    /// The plan's horizon L.
+    pub horizon: usize,
+    /// The plan's loop start k.
+    pub loop_start: Option<usize>,
+    /// Which plan step ran when, and the executed lasso's loop.
+    pub schedule: Schedule,
+    /// The traces, in world order.
+    pub robots: Vec<RobotTrace>,
+    /// The safety checks' findings over every physics frame.
+    pub safety: SafetyReport,
+    /// Wall-clock seconds of the execution and its checks (0 when rebuilt from a log).
+    pub wall_seconds: f64,
+}
+
+impl Execution {
+    /// Simulated seconds.
+    pub fn duration(&self) -> f64 {
+        self.schedule.steps.len() as f64 * self.dt
+    }
+
+    /// Number of executed samples (positions of the executed lasso).
+    pub fn samples(&self) -> usize {
+        self.schedule.samples.len()
+    }
+
+    /// The executed position of robot `robot` at executed sample `s` (time s·dt).
+    pub fn sample_position(&self, robot: usize, s: usize) -> [f64; 2] {
+        let st = &self.robots[robot].frames[s * self.steps_per_sample].state;
+        [st[0], st[1]]
+    }
+
+    /// Rebuilds an execution from recorded traces (one frame per physics
+    /// step and the initial one, for every robot of `world` in order): the
+    /// references are recomputed from `plan` and every check is run again.
+    pub fn from_traces(
+        world: &World,
+        plan: &Plan,
+        options: &SimOptions,
+        mut robots: Vec<RobotTrace>,
+    ) -> Result<Execution, SimError> {
+        options.validate()?;
+        let orders = check_plan(world, plan)?;
+        let schedule = Schedule::new(plan.horizon, plan.loop_start, options.loops);
+        let n = options.steps_per_sample(plan.dt);
+        let expected = schedule.steps.len() * n + 1;
+        if robots.len() != world.robots.len() {
+            return Err(SimError::PlanMismatch(format!(
+                "{} traces for {} robots",
+                robots.len(),
+                world.robots.len()
+            )));
+        }
+        for (i, tr) in robots.iter_mut().enumerate() {
+            let robot = &world.robots[i];
+            if tr.name != robot.name {
+                return Err(SimError::PlanMismatch(format!(
+                    "trace {i} is of `{}`, the world's robot {i} is `{}`",
+                    tr.name, robot.name
+                )));
+            }
+            if tr.frames.len() != expected {
+                return Err(SimError::PlanMismatch(format!(
+                    "`{}` has {} frames, the run has {expected}",
+                    tr.name,
+                    tr.frames.len()
+                )));
+            }
+            let reference = Reference::new(plan, i, orders[i], &schedule);
+            for (f, fr) in tr.frames.iter_mut().enumerate() {
+                if fr.state.len() != robot.state_dim() || fr.input.len() != robot.input_dim() {
+                    return Err(SimError::PlanMismatch(format!(
+                        "`{}` frame {f}: state or input of the wrong size",
+                        tr.name
+                    )));
+                }
+                let (s, tau) = frame_time(f, n, plan.dt, schedule.steps.len());
+                let t = s as f64 * plan.dt + tau;
+                if (fr.t - t).abs() > 1e-9 * (1.0 + t) {
+                    return Err(SimError::PlanMismatch(format!(
+                        "`{}` frame {f} is at t = {} s, the run's physics step puts it at {t} s",
+                        tr.name, fr.t
+                    )));
+                }
+                fr.reference = reference.position_velocity(s, tau).0;
+            }
+            tr.order = orders[i];
+        }
+        let mut monitor = checks::Monitor::new(world, n, &schedule.pass_ends, schedule.loop_entry);
+        for f in 0..expected {
+            let frames: Vec<&Frame> = robots.iter().map(|r| &r.frames[f]).collect();
+            monitor.observe(f, &frames);
+        }
+        Ok(Execution {
+            world: world.name.clone(),
+            options: SimOptions {
+                interrupt: None,
+                ..options.clone()
+            },
+            dt: plan.dt,
+            step: plan.dt / n as f64,
+            steps_per_sample: n,
+            horizon: plan.horizon,
+            loop_start: plan.loop_start,
+            schedule,
+            robots,
+            safety: monitor.finish(),
+            wall_seconds: 0.0,
+        })
+    }
+}
+
+/// The executed step and the time into it of physics frame `f`, with `n`
+/// physics steps per plan step and `steps` executed steps: the last frame is
+/// the end of the last step.
+fn frame_time(f: usize, n: usize, dt: f64, steps: usize) -> (usize, f64) {
+    if f >= steps * n && steps > 0 {
+        (steps - 1, dt)
+    } else {
+        (f / n, (f % n) as f64 * dt / n as f64)
+    }
+}
+
+/// Checks that `plan` fits `world` (robots by name and order, state and
+/// input dimensions, array sizes, loop start, dt) and returns every robot's
+/// integrator-chain order.
+pub fn check_plan(world: &World, plan: &Plan) -> Result<Vec<usize>, SimError> {
+    let mismatch = |m: String| Err(SimError::PlanMismatch(m));
+    if plan.robots.len() != world.robots.len() {
+        return mismatch(format!(
+            "the plan has {} robots, the world {}",
+            plan.robots.len(),
+            world.robots.len()
+        ));
+    }
+    let l = plan.horizon;
+    if l == 0 {
+        return mismatch("the plan has horizon 0".into());
+    }
+    if let Some(k) = plan.loop_start {
+        if k == 0 || k > l {
+            return mismatch(format!("loop start {k} is outside 1..={l}"));
+        }
+    }
+    if !(plan.dt.is_finite() && plan.dt > 0.0) {
+        return mismatch(format!("dt = {} is not a positive time", plan.dt));
+    }
+    let mut orders = vec![];
+    for (i, (robot, rp)) in world.robots.iter().zip(&plan.robots).enumerate() {
+        if rp.name != robot.name {
+            return mismatch(format!(
+                "robot {i} is `{}` in the plan and `{}` in the world",
+                rp.name, robot.name
+            ));
+        }
+        let (n, m) = (robot.state_dim(), robot.input_dim());
+        if rp.states.len() != l + 1
+            || rp.inputs.len() != l
+            || rp.states.iter().any(|x| x.len() != n)
+            || rp.inputs.iter().any(|u| u.len() != m)
+        {
+            return mismatch(format!(
+                "`{}`: the world's robot has {n} states and {m} inputs; the plan's arrays do not fit that and horizon {l}",
+                robot.name
+            ));
+        }
+        if (robot.dt - plan.dt).abs() > 1e-12 * robot.dt.max(1.0) {
+            return mismatch(format!(
+                "`{}` has dt = {} in the world and {} in the plan",
+                robot.name, robot.dt, plan.dt
+            ));
+        }
+        if rp
+            .states
+            .iter()
+            .chain(&rp.inputs)
+            .flatten()
+            .any(|v| !v.is_finite())
+        {
+            return mismatch(format!("`{}`: the plan has non-finite numbers", robot.name));
+        }
+        let Some(order) = chain_order(robot) else {
+            return Err(SimError::UnsupportedDynamics {
+                robot: robot.name.clone(),
+            });
+        };
+        orders.push(order);
+    }
+    Ok(orders)
+}
+
+/// Executes `plan` on `world` in rigid-body physics and checks every physics
+/// step; see the module documentation for the model.
+///
+/// Errors when the plan does not fit the world (robot names, dimensions,
+/// sizes, dt), a robot's dynamics are not an integrator chain, an option is
+/// out of range, or `options.interrupt` is raised.
+pub fn execute(world: &World, plan: &Plan, options: &SimOptions) -> Result<Execution, SimError> {
+    options.validate()?;
+    let started = Instant::now();
+    let orders = check_plan(world, plan)?;
+    let schedule = Schedule::new(plan.horizon, plan.loop_start, options.loops);
+    let n = options.steps_per_sample(plan.dt);
+    let h = plan.dt / n as f64;
+    let steps = schedule.steps.len();
+    let references: Vec<Reference> = (0..world.robots.len())
+        .map(|i| Reference::new(plan, i, orders[i], &schedule))
+        .collect();
+    let mut sim = physics::Sim::new(world, plan, &orders, h, options);
+    let mut monitor = checks::Monitor::new(world, n, &schedule.pass_ends, schedule.loop_entry);
+    let mut traces: Vec<RobotTrace> = world
+        .robots
+        .iter()
+        .zip(&orders)
+        .map(|(r, &order)| RobotTrace {
+            name: r.name.clone(),
+            order,
+            frames: Vec::with_capacity(steps * n + 1),
+        })
+        .collect();
+    let total = steps * n;
+    for f in 0..=total {
+        if let Some(flag) = &options.interrupt {
+            if flag.load(Ordering::Relaxed) {
+                return Err(SimError::Interrupted);
+            }
+        }
+        let (s, tau) = frame_time(f, n, plan.dt, steps);
+        let t = if f == total {
+            steps as f64 * plan.dt
+        } else {
+            s as f64 * plan.dt + tau
+        };
+        let frames = sim.command(f, t, s, tau, &references);
+        for (trace, frame) in traces.iter_mut().zip(frames) {
+            trace.frames.push(frame);
+        }
+        let current: Vec<&Frame> = traces.iter().map(|tr| &tr.frames[f]).collect();
+        monitor.observe(f, &current);
+        if f < total {
+            sim.step(&references, s);
+        }
+    }
+    Ok(Execution {
+        world: world.name.clone(),
+        options: SimOptions {
+            interrupt: None,
+            ..options.clone()
+        },
+        dt: plan.dt,
+        step: h,
+        steps_per_sample: n,
+        horizon: plan.horizon,
+        loop_start: plan.loop_start,
+        schedule,
+        robots: traces,
+        safety: monitor.finish(),
+        wall_seconds: started.elapsed().as_secs_f64(),
+    })
+}

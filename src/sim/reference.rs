@@ -1,0 +1,211 @@
+//! The plan as a continuous-time reference: which plan step is executed when
+//! (the prefix, then the loop again and again), and the exact zero-order-hold
+//! trajectory of an integrator chain between two samples.
+
+use crate::plan::Plan;
+use crate::world::dynamics::integrator_chain;
+use crate::world::Robot;
+
+/// The order of executed plan steps and samples of a lasso run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    /// For every executed step s (of length dt), the plan step j whose input
+    /// u_j is held and whose state x_j starts it.
+    pub steps: Vec<usize>,
+    /// For every executed sample s (time s·dt), the plan sample it should match.
+    pub samples: Vec<usize>,
+    /// The position in `samples` that follows the last one on the executed
+    /// lasso (the start of the last loop pass), or `None` without a loop.
+    pub loop_position: Option<usize>,
+    /// For every loop pass p = 0 (the prefix) ..= loops, the executed sample
+    /// that ends it (it should equal the state at the loop's entry, x_(k−1)).
+    pub pass_ends: Vec<usize>,
+    /// The executed sample of the loop's entry state x_(k−1), if there is a loop.
+    pub loop_entry: Option<usize>,
+}
+
+impl Schedule {
+    /// The schedule of a plan with horizon `horizon` and loop start
+    /// `loop_start` (1 ≤ k ≤ L), executed with `loops` extra passes of the
+    /// loop: steps 0..L, then `loops` times the steps k−1..L (the loop closes
+    /// with x_L = x_(k−1)). Without a loop only the prefix is executed.
+    pub fn new(horizon: usize, loop_start: Option<usize>, loops: usize) -> Schedule {
+        let mut steps: Vec<usize> = (0..horizon).collect();
+        let mut samples: Vec<usize> = (0..=horizon).collect();
+        let mut pass_ends = vec![horizon];
+        let (loop_position, loop_entry) = match loop_start {
+            Some(k) if k >= 1 && k <= horizon => {
+                let period = horizon - k + 1;
+                for _ in 0..loops {
+                    steps.extend(k - 1..horizon);
+                    samples.extend(k..=horizon);
+                    pass_ends.push(samples.len() - 1);
+                }
+                (Some(k + loops * period), Some(k - 1))
+            }
+            _ => (None, None),
+        };
+        if loop_position.is_none() {
+            pass_ends.truncate(1);
+        }
+        Schedule {
+            steps,
+            samples,
+            loop_position,
+            pass_ends,
+            loop_entry,
+        }
+    }
+}
+
+/// The order K of a robot's integrator chain (state `[x, y, x', y', …]`,
+/// input the K-th derivative): from the world file's `integrators`, or
+/// recognised in explicit `A`, `B` matrices equal to a chain's. `None` for
+/// other dynamics.
+pub fn chain_order(robot: &Robot) -> Option<usize> {
+    if let Some(k) = robot.integrators {
+        return Some(k);
+    }
+    let n = robot.state_dim();
+    if !n.is_multiple_of(2) || n == 0 || robot.input_dim() != 2 || robot.position_index != [0, 1] {
+        return None;
+    }
+    let k = n / 2;
+    let (a, b) = integrator_chain(k, robot.dt);
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * (1.0 + y.abs());
+    let same = a.iter().zip(robot.a.iter()).all(|(x, y)| close(*y, *x))
+        && b.iter().zip(robot.b.iter()).all(|(x, y)| close(*y, *x));
+    same.then_some(k)
+}
+
+/// The state at time `tau` after a sample of a chain of `order` integrators
+/// per axis, starting from `x` (length 2·order) with the input `u` (length 2)
+/// held: derivative i of axis a is
+/// `Σ_{m=i}^{K−1} x[2m+a] τ^(m−i)/(m−i)! + u[a] τ^(K−i)/(K−i)!`.
+pub fn chain_state(order: usize, x: &[f64], u: &[f64], tau: f64) -> Vec<f64> {
+    // coef[m] = τ^m / m!
+    let mut coef = vec![1.0; order + 1];
+    for m in 1..=order {
+        coef[m] = coef[m - 1] * tau / m as f64;
+    }
+    let mut out = vec![0.0; 2 * order];
+    for i in 0..order {
+        for a in 0..2 {
+            let mut v = u[a] * coef[order - i];
+            for m in i..order {
+                v += x[2 * m + a] * coef[m - i];
+            }
+            out[2 * i + a] = v;
+        }
+    }
+    out
+}
+
+/// Position and velocity of the reference at `tau` into a step, for a chain
+/// of `order` integrators (for order 1 the velocity is the input itself).
+pub fn chain_position_velocity(
+    order: usize,
+    x: &[f64],
+    u: &[f64],
+    tau: f64,
+) -> ([f64; 2], [f64; 2]) {
+    let s = chain_state(order, x, u, tau);
+    if order == 1 {
+        ([s[0], s[1]], [u[0], u[1]])
+    } else {
+        ([s[0], s[1]], [s[2], s[3]])
+    }
+}
+
+/// The reference of one robot of a plan along a schedule.
+#[derive(Debug, Clone)]
+pub struct Reference<'a> {
+    order: usize,
+    dt: f64,
+    states: &'a [Vec<f64>],
+    inputs: &'a [Vec<f64>],
+    steps: &'a [usize],
+}
+
+impl<'a> Reference<'a> {
+    /// The reference of robot `robot` of `plan` (a chain of `order`
+    /// integrators), executed along `schedule`.
+    pub fn new(plan: &'a Plan, robot: usize, order: usize, schedule: &'a Schedule) -> Self {
+        Reference {
+            order,
+            dt: plan.dt,
+            states: &plan.robots[robot].states,
+            inputs: &plan.robots[robot].inputs,
+            steps: &schedule.steps,
+        }
+    }
+
+    /// The plan step executed in executed step `s` (clamped to the last one).
+    pub fn plan_step(&self, s: usize) -> usize {
+        self.steps[s.min(self.steps.len().saturating_sub(1))]
+    }
+
+    /// The plan's input held during executed step `s`.
+    pub fn input(&self, s: usize) -> &[f64] {
+        &self.inputs[self.plan_step(s)]
+    }
+
+    /// The full reference state `tau` seconds into executed step `s`.
+    pub fn state(&self, s: usize, tau: f64) -> Vec<f64> {
+        let j = self.plan_step(s);
+        chain_state(self.order, &self.states[j], &self.inputs[j], tau)
+    }
+
+    /// Reference position and velocity `tau` seconds into executed step `s`.
+    pub fn position_velocity(&self, s: usize, tau: f64) -> ([f64; 2], [f64; 2]) {
+        let j = self.plan_step(s);
+        chain_position_velocity(self.order, &self.states[j], &self.inputs[j], tau)
+    }
+
+    /// Seconds between samples.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedule_of_a_lasso() {
+        // L = 4, k = 2: prefix 0..4, loop steps 1..4 (x_4 = x_1).
+        let s = Schedule::new(4, Some(2), 2);
+        assert_eq!(s.steps, vec![0, 1, 2, 3, 1, 2, 3, 1, 2, 3]);
+        assert_eq!(s.samples, vec![0, 1, 2, 3, 4, 2, 3, 4, 2, 3, 4]);
+        assert_eq!(s.loop_position, Some(8));
+        assert_eq!(s.samples[8], 2);
+        assert_eq!(s.pass_ends, vec![4, 7, 10]);
+        assert_eq!(s.loop_entry, Some(1));
+        let none = Schedule::new(3, None, 5);
+        assert_eq!(none.steps, vec![0, 1, 2]);
+        assert_eq!(none.loop_position, None);
+        assert_eq!(none.pass_ends, vec![3]);
+        let zero = Schedule::new(3, Some(3), 0);
+        assert_eq!(zero.loop_position, Some(3));
+    }
+
+    #[test]
+    fn chain_state_matches_the_discretisation() {
+        for k in 1..=4 {
+            let dt = 0.5;
+            let (a, b) = integrator_chain(k, dt);
+            let x: Vec<f64> = (0..2 * k).map(|i| 0.3 * i as f64 - 0.7).collect();
+            let u = [0.2, -0.1];
+            let next = chain_state(k, &x, &u, dt);
+            for r in 0..2 * k {
+                let mut v = 0.0;
+                for c in 0..2 * k {
+                    v += a[(r, c)] * x[c];
+                }
+                v += b[(r, 0)] * u[0] + b[(r, 1)] * u[1];
+                assert!((v - next[r]).abs() < 1e-12, "k = {k}, row {r}");
+            }
+        }
+    }
+}

@@ -1,0 +1,190 @@
+//! `smcplan bench` on its two smallest rows: the shape of its JSON lines and
+//! the re-check of their plans. Not a timed test: no figure is compared with
+//! a time.
+//!
+//! The rows run at `--dwell 4`: the tests use the debug build, which is about
+//! ten times slower than release, and at the paper's encoding (dwell 1) even
+//! these two rows took over 60 s there on the 2-core machine, beyond the
+//! 20 s budget; at dwell 4 they take a second or two. The code path
+//! (generation, planning, re-check, output) is the same.
+
+use serde_json::Value;
+use std::process::Command;
+
+/// Every field of a row, as documented in the README ("Speed").
+const FIELDS: [&str; 28] = [
+    "instance",
+    "table",
+    "status",
+    "recheck",
+    "message",
+    "horizon",
+    "loop_start",
+    "dwell",
+    "runs",
+    "total_seconds",
+    "run_seconds",
+    "sat_seconds",
+    "convex_seconds",
+    "final_lp_seconds",
+    "ratio_total_final_lp",
+    "iterations",
+    "certificates",
+    "shift_invariant_certificates",
+    "mean_certificate_size",
+    "mean_certificate_fraction",
+    "reachability_cuts",
+    "lp_solves",
+    "boolean_variables",
+    "clauses",
+    "real_variables",
+    "paper_seconds",
+    "paper_timeout",
+    "speedup_vs_paper",
+];
+
+/// Runs `smcplan bench ARGS --timeout 20 --repeat 1 --dwell 4 --json` and
+/// returns its rows (stdout) and its stderr, which holds the summaries.
+fn bench(args: &[&str]) -> (Vec<Value>, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
+        .arg("bench")
+        .args(args)
+        .args(["--timeout", "20", "--repeat", "1", "--dwell", "4", "--json"])
+        .output()
+        .expect("the smcplan binary runs");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "bench {args:?} failed\nstdout:\n{stdout}\nstderr:\n{stderr}"
+    );
+    let rows = stdout
+        .lines()
+        .map(|line| {
+            serde_json::from_str(line).unwrap_or_else(|e| panic!("not a JSON line ({e}): {line}"))
+        })
+        .collect();
+    (rows, stderr.into_owned())
+}
+
+/// The one row of `args`, checked field by field.
+fn check_single_row(args: &[&str], instance: &str, table: u64) {
+    let (rows, stderr) = bench(args);
+    assert_eq!(rows.len(), 1, "one row for {args:?}: {rows:?}");
+    let summary = format!("table {table}: ");
+    assert!(
+        stderr.lines().any(|l| l.starts_with(&summary)
+            && l.contains("/1 rows solved within 60 s")
+            && l.contains("/1 rows at least 10x faster than the paper's time")),
+        "the table's summary is on stderr: {stderr}"
+    );
+    let row = &rows[0];
+    let object = row.as_object().expect("a row is a JSON object");
+    for field in FIELDS {
+        assert!(object.contains_key(field), "field `{field}` missing: {row}");
+    }
+    assert_eq!(object.len(), FIELDS.len(), "undocumented fields: {row}");
+    assert_eq!(row["instance"], instance);
+    assert_eq!(row["table"], table);
+    assert_eq!(row["status"], "sat", "{row}");
+    assert_eq!(row["recheck"], true, "the plan passed the re-check: {row}");
+    assert!(row["message"].is_null(), "{row}");
+    assert!(row["horizon"].as_u64().is_some_and(|l| l > 0), "{row}");
+    assert_eq!(row["dwell"], 4);
+    assert_eq!(row["runs"], 1);
+    assert_eq!(row["run_seconds"].as_array().map(Vec::len), Some(1));
+    for number in [
+        "total_seconds",
+        "sat_seconds",
+        "convex_seconds",
+        "final_lp_seconds",
+        "ratio_total_final_lp",
+        "mean_certificate_size",
+        "mean_certificate_fraction",
+        "paper_seconds",
+        "speedup_vs_paper",
+    ] {
+        assert!(row[number].is_number(), "`{number}` is a number: {row}");
+    }
+    for count in [
+        "iterations",
+        "certificates",
+        "boolean_variables",
+        "real_variables",
+    ] {
+        assert!(
+            row[count].as_u64().is_some_and(|n| n > 0),
+            "`{count}` > 0: {row}"
+        );
+    }
+    let fraction = row["mean_certificate_fraction"].as_f64().unwrap_or(-1.0);
+    assert!((0.0..=1.0).contains(&fraction), "{row}");
+    assert_eq!(row["paper_timeout"], false);
+}
+
+#[test]
+fn table1_smallest_row() {
+    check_single_row(
+        &["--table", "1", "--filter", "k=2"],
+        "table1/fig1-reach-avoid/k=2",
+        1,
+    );
+}
+
+/// Also writes the row as CSV: a header of the documented fields and one line.
+#[test]
+fn table3_smallest_cross_row() {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let csv = dir.path().join("rows.csv");
+    let csv_arg = csv.to_str().expect("a UTF-8 temporary path");
+    check_single_row(
+        &[
+            "--table",
+            "3",
+            "--filter",
+            "cross/N=2/k=2",
+            "--csv",
+            csv_arg,
+        ],
+        "table3/cross/N=2/k=2",
+        3,
+    );
+    let text = std::fs::read_to_string(&csv).expect("the CSV file was written");
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    assert_eq!(lines[0], FIELDS.join(","));
+    assert!(
+        lines[1].starts_with("table3/cross/N=2/k=2,3,sat,true,"),
+        "{text}"
+    );
+    assert_eq!(lines[1].split(',').count(), FIELDS.len(), "{text}");
+    let leftovers = std::fs::read_dir(dir.path()).map_or(0, |d| d.count());
+    assert_eq!(leftovers, 1, "no temporary file is left beside the CSV");
+}
+
+#[test]
+fn list_names_every_row_of_the_three_tables() {
+    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
+        .args(["bench", "--list"])
+        .output()
+        .expect("the smcplan binary runs");
+    assert!(output.status.success());
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let names: Vec<&str> = stdout.lines().collect();
+    let count = |prefix: &str| names.iter().filter(|n| n.starts_with(prefix)).count();
+    assert_eq!(
+        (count("table1/"), count("table2/"), count("table3/")),
+        (9, 9, 23)
+    );
+    assert!(names.contains(&"table3/fig1-team/N=8/k=2"));
+}
+
+#[test]
+fn no_matching_instance_is_bad_input() {
+    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
+        .args(["bench", "--filter", "no-such-instance"])
+        .output()
+        .expect("the smcplan binary runs");
+    assert_eq!(output.status.code(), Some(2));
+}
