@@ -19,8 +19,7 @@ mod tables;
 use progress::Progress;
 use row::Row;
 use smcplan::{PlanOptions, World};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -168,20 +167,6 @@ fn summary(table: Option<u8>, rows: &[Row]) -> String {
     line
 }
 
-/// Writes `bytes` to a temporary file in `path`'s directory and renames it
-/// into place, so that readers see the old file or the whole new one.
-fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
-    tmp.write_all(bytes)?;
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
-}
-
 /// Runs the benchmark; returns the exit code: 0 when every row went through
 /// (sat, unsat or unknown), 1 if a row failed (planner error or a plan that
 /// failed its re-check) or the sweep was interrupted, 2 for bad input.
@@ -229,7 +214,7 @@ pub fn run(args: &BenchArgs) -> u8 {
     let mut csv = row::csv_header();
     if let Some(path) = &args.csv {
         // The header alone, so that an unwritable path stops the sweep before it starts.
-        if let Err(e) = write_atomically(path, csv.as_bytes()) {
+        if let Err(e) = super::write_atomically(path, csv.as_bytes()) {
             eprintln!("error: cannot write {}: {e}", path.display());
             return super::EXIT_BAD_INPUT;
         }
@@ -286,7 +271,7 @@ pub fn run(args: &BenchArgs) -> u8 {
         });
         if let Some(path) = &args.csv {
             csv.push_str(&row::csv_line(&row));
-            if let Err(e) = write_atomically(path, csv.as_bytes()) {
+            if let Err(e) = super::write_atomically(path, csv.as_bytes()) {
                 progress.finish_and_clear();
                 eprintln!("error: cannot write {}: {e}", path.display());
                 return super::EXIT_BAD_INPUT;
