@@ -5,8 +5,11 @@
 //!
 //! The unguarded part is the same for every proposal: dynamics, the initial
 //! state and the state and input bounds (IV.1). Each [`Guard`] adds rows:
-//! a robot inside a cell (IV.2), a loop closure x_L = x_{k−1} (IV.2), or one
-//! separating half-plane between two robots (IV.3).
+//! a robot inside a cell (IV.2), a loop closure x_L = x_{k−1} (IV.2), one
+//! separating half-plane between two robots (IV.3, kept one sample beyond
+//! its step and with [`SEPARATION_SLACK`] beyond ε), or a passage between two
+//! cells (not in the paper: it keeps the motion between two samples inside
+//! the cells, so that executed plans do not cut obstacle corners).
 //!
 //! Certificates: the Farkas ray clarabel returns for an infeasible LP is dense
 //! (an interior-point method), so rows are picked by relative weight, the pick
@@ -555,21 +558,9 @@ fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) ->
     }
 }
 
-/// Whether the guards in `set` (indices into `guards`) are infeasible together
-/// with the unguarded constraints, over the robots they involve and the steps
-/// they reach. This is how a certificate is confirmed on its own.
-pub fn set_is_infeasible(
-    world: &World,
-    guards: &[Guard],
-    set: &[usize],
-    stats: &mut ConvexStats,
-) -> bool {
-    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-    guards_infeasible(world, &chosen, false, stats)
-}
-
 /// Whether these guards are infeasible together, over the robots they involve
-/// and the steps they reach; with `free_start`, from any start state.
+/// and the steps they reach; with `free_start`, from any start state. This is
+/// how a certificate is confirmed on its own.
 pub fn guards_infeasible(
     world: &World,
     chosen: &[Guard],
