@@ -1,7 +1,7 @@
 //! The Boolean side of SMC (paper §IV-A and the Boolean half of §IV-B), in one
 //! incremental varisat instance that grows with the horizon.
 //!
-//! Step variables are shared by every horizon: π[i][t][j] (robot i in cell j
+//! Step variables are shared by every horizon: `π[i][t][j]` (robot i in cell j
 //! at step t), exactly one cell per robot and step, Adj between steps, the
 //! region and count atoms, and the collision literals (IV.3) — only for pairs
 //! of cells closer than ε, since robots in cells ε apart cannot collide.
@@ -13,7 +13,7 @@
 //! adds constraints.
 //!
 //! The LTL part is in negation normal form with one-directional definitions
-//! ([[φ]]_t ⇒ its expansion), which is enough: the formula is asserted
+//! (`[[φ]]_t ⇒` its expansion), which is enough: the formula is asserted
 //! positively, and every literal can take its true semantic value.
 
 use crate::convex::Guard;
