@@ -3,10 +3,61 @@
 //!
 //! The module list reads like the pipeline:
 //! [`world`] (checked world file, cells, Adj) → [`ltl`] (missions and their
-//! direct semantics) → [`encode`] (the Boolean part |[P,L]|_D and the guarded
-//! convex constraints |[P,L]|_C) → [`convex`] (clarabel programs and
+//! direct semantics) → [`encode`] (the Boolean part |\[P,L\]|_D and the guarded
+//! convex constraints |\[P,L\]|_C) → [`convex`] (clarabel programs and
 //! infeasibility certificates) → [`smc`] (the SAT/convex loop and the horizon
-//! search) → [`plan`] (the returned lasso and its independent re-check).
+//! search) → [`plan`](mod@plan) (the returned lasso and its independent
+//! re-check). Execution and judgement follow: [`sim`] (the plan executed in
+//! rigid-body physics, every physics step checked) →
+//! [`verdict`](mod@verdict) (ψ and the safety facts on the executed run) →
+//! [`log`] (MCAP run logs, read back by [`Log`]).
+//!
+//! # In a test suite
+//!
+//! Four steps — load, plan, execute, judge — make a regression test that an
+//! executed trajectory satisfies the mission; the [`Verdict`]'s `Display` is
+//! the report a person needs when the assertion fails (every violation with
+//! its robot and time):
+//!
+//! ```
+//! fn main() -> Result<(), Box<dyn std::error::Error>> {
+//!     // A 3 m × 1 m strip; one velocity-driven robot must reach the far end.
+//!     // (`World::from_file("worlds/cross-4.toml")` loads a file instead.)
+//!     let world = smcplan::World::from_toml_str(
+//!         r#"
+//!         [workspace]
+//!         bounds = [0, 3, 0, 1]
+//!
+//!         [[region]]
+//!         name = "goal"
+//!         box = [2, 3, 0, 1]
+//!
+//!         [[robot]]
+//!         name = "r1"
+//!         start = [0.5, 0.5]
+//!         dynamics = { integrators = 1, dt = 0.5 }
+//!         u_max = 1.0
+//!         x_max = 1.0
+//!
+//!         [mission]
+//!         epsilon = 0.2
+//!         formula = "F (r1 in goal)"
+//!         "#,
+//!         "<strip>",
+//!         "strip",
+//!     )?;
+//!     let plan = smcplan::plan(&world, &smcplan::PlanOptions::default())?.expect_sat()?;
+//!     let run = smcplan::execute(&world, &plan, &smcplan::SimOptions::default())?;
+//!     let verdict = smcplan::verdict(&world, &run);
+//!     assert!(verdict.satisfied(), "{verdict}");
+//!     Ok(())
+//! }
+//! ```
+//!
+//! Reading a run log back gives the same verdict as `smcplan check`:
+//! `smcplan::Log::open(path)?.verdict()?`. The `smcplan test` command does
+//! the four steps for a folder of world files, with expectations, in
+//! parallel, and writes a JUnit report.
 #![warn(missing_docs)]
 
 pub mod convex;
@@ -20,6 +71,7 @@ pub mod smc;
 pub mod verdict;
 pub mod world;
 
+pub use log::Log;
 pub use plan::Plan;
 pub use sim::{execute, Execution, SimError, SimOptions};
 pub use smc::{plan, Learnt, Outcome, PlanError, PlanOptions, Solved, Stats};

@@ -13,6 +13,7 @@ use std::time::Duration;
 
 mod bench;
 mod cli_run;
+mod cli_test;
 
 /// Exit code: a plan was found (or, for `bench`, every row went through).
 const EXIT_OK: u8 = 0;
@@ -54,6 +55,11 @@ enum Command {
     ///
     /// Exit codes: 0 satisfied, 1 violated, 2 not a complete run log.
     Check(cli_run::CheckArgs),
+    /// Plan, execute and judge every world file given (a folder: every `*.toml` in it,
+    /// recursively), each against its `[expect]` table; print one line per world.
+    ///
+    /// Exit codes: 0 every world met its expectation, 1 some world failed, 2 bad arguments.
+    Test(cli_test::TestArgs),
 }
 
 #[derive(clap::Args)]
@@ -88,6 +94,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => ExitCode::from(bench::run(&args)),
         Command::Run(args) => ExitCode::from(cli_run::run(&args)),
         Command::Check(args) => ExitCode::from(cli_run::check(&args)),
+        Command::Test(args) => ExitCode::from(cli_test::run(&args)),
     }
 }
 

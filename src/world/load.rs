@@ -31,6 +31,11 @@ struct RawWorld {
     mission: RawMission,
     #[serde(default)]
     planner: RawPlanner,
+    /// What `smcplan test` expects of this world (checked there, not here:
+    /// planning ignores it, so that the same file also plans and runs).
+    #[serde(default)]
+    #[allow(dead_code)]
+    expect: Option<toml::Table>,
 }
 
 #[derive(Deserialize)]
