@@ -9,7 +9,14 @@
 //! Before a step's literals are used, each robot's earliest arrival in each
 //! cell is tested alone (one small LP per cell and step until it is reached):
 //! every "robot i cannot be in cell j at step t" found this way is a sound
-//! one-literal certificate, learnt up front instead of one SMC iteration each.
+//! one-literal certificate, learnt up front instead of one SMC iteration each
+//! (and the same for the separation directions of pairs in the first steps).
+//!
+//! A proposal is checked on small programs first: each robot alone, then —
+//! with the separation directions the robots' own solutions suggest — the
+//! team, and when that fails, each pair before the whole team. Certificates
+//! that do not depend on the start state are blocked at every time shift
+//! and for every robot of the same dynamics ([`Encoding::add_pattern`]).
 
 use crate::convex::{self, ConvexStats, Guard, LpOutcome};
 use crate::encode::{Encoding, SeparationHints};
