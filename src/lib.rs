@@ -74,6 +74,6 @@ pub mod world;
 pub use log::Log;
 pub use plan::Plan;
 pub use sim::{execute, Execution, SimError, SimOptions};
-pub use smc::{plan, Learnt, Outcome, PlanError, PlanOptions, Solved, Stats};
+pub use smc::{plan, HorizonProgress, Learnt, Outcome, PlanError, PlanOptions, Solved, Stats};
 pub use verdict::{verdict, Verdict};
 pub use world::{World, WorldError};

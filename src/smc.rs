@@ -99,6 +99,24 @@ pub struct Stats {
     pub clauses: usize,
     /// Real variables of the final convex program (states, inputs, |u| bounds).
     pub real_variables: usize,
+    /// One record per horizon tried, in order: the solver's progress, for logs.
+    #[serde(skip)]
+    pub progress: Vec<HorizonProgress>,
+}
+
+/// What the search did at one horizon; logs replay these as progress lines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HorizonProgress {
+    /// The Boolean horizon L.
+    pub horizon: usize,
+    /// SMC iterations (proposals checked) at this horizon.
+    pub iterations: usize,
+    /// Certificates learnt at this horizon.
+    pub certificates: usize,
+    /// Wall-clock seconds since the search started, when this horizon ended.
+    pub elapsed_seconds: f64,
+    /// How the horizon ended: `"no region plan"`, `"plan found"` or `"stopped"`.
+    pub ended: &'static str,
 }
 
 /// The answer of [`plan`] with its statistics.
@@ -135,6 +153,21 @@ impl Solved {
             Outcome::Unknown { reason } => Err(PlanError::NoPlan(format!("unknown: {reason}"))),
         }
     }
+}
+
+/// Appends the progress record of horizon `l`, counting what happened since the previous record.
+fn record_horizon(stats: &mut Stats, l: usize, ended: &'static str, start: Instant) {
+    let (iterations, certificates) = stats
+        .progress
+        .iter()
+        .fold((0, 0), |(i, c), p| (i + p.iterations, c + p.certificates));
+    stats.progress.push(HorizonProgress {
+        horizon: l,
+        iterations: stats.iterations - iterations,
+        certificates: stats.certificates - certificates,
+        elapsed_seconds: start.elapsed().as_secs_f64(),
+        ended,
+    });
 }
 
 /// Finds a plan for `world` by SMC (Algorithm 1), re-checks it, and returns it
@@ -183,12 +216,16 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
     let all: Vec<usize> = (0..world.robots.len()).collect();
     let mut outcome = Outcome::Unsat;
     'horizons: for l in 1..=max_horizon {
+        if l > 1 {
+            record_horizon(&mut search.stats, l - 1, "no region plan", start);
+        }
         search.stats.horizon = l;
         search.enc.add_horizon(l);
         cuts.extend_to(l, &mut search.enc, &mut search.convex, &mut search.stats);
         loop {
             if let Some(reason) = stopped(&search.stats) {
                 outcome = Outcome::Unknown { reason };
+                record_horizon(&mut search.stats, l, "stopped", start);
                 break 'horizons;
             }
             let t0 = Instant::now();
@@ -293,6 +330,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     }
                     search.stats.real_variables = real_variables(world, l * world.planner.dwell);
                     outcome = Outcome::Sat(plan);
+                    record_horizon(&mut search.stats, l, "plan found", start);
                     break 'horizons;
                 }
                 LpOutcome::Infeasible { .. } | LpOutcome::Failed(_) => {
@@ -305,6 +343,10 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 }
             }
         }
+    }
+    if matches!(outcome, Outcome::Unsat) && search.stats.horizon > 0 {
+        let last = search.stats.horizon;
+        record_horizon(&mut search.stats, last, "no region plan", start);
     }
     let Search {
         enc,

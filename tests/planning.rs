@@ -531,6 +531,7 @@ fn plans_as_expected(file: &str, expect: Expect) {
     let world = load(file);
     let solved =
         smcplan::plan(&world, &PlanOptions::default()).unwrap_or_else(|e| panic!("{file}: {e}"));
+    progress_adds_up(file, &solved);
     match (expect, &solved.outcome) {
         (Expect::Sat, Outcome::Sat(plan)) => {
             assert!(plan.horizon <= world.planner.max_horizon * world.planner.dwell);
@@ -548,6 +549,29 @@ fn plans_as_expected(file: &str, expect: Expect) {
         }
         (_, other) => panic!("{file}: expected {expect:?}, got {other:?}"),
     }
+}
+
+/// The per-horizon progress records cover horizons 1..=L once each, in
+/// order, and their counts add up to the totals.
+fn progress_adds_up(file: &str, solved: &Solved) {
+    let progress = &solved.stats.progress;
+    let horizons: Vec<usize> = progress.iter().map(|p| p.horizon).collect();
+    let expected: Vec<usize> = (1..=solved.stats.horizon).collect();
+    assert_eq!(horizons, expected, "{file}: progress horizons");
+    let iterations: usize = progress.iter().map(|p| p.iterations).sum();
+    let certificates: usize = progress.iter().map(|p| p.certificates).sum();
+    assert_eq!(iterations, solved.stats.iterations, "{file}");
+    assert_eq!(certificates, solved.stats.certificates, "{file}");
+    assert!(progress
+        .windows(2)
+        .all(|w| w[0].elapsed_seconds <= w[1].elapsed_seconds));
+    let last = progress.last().map(|p| p.ended);
+    let wanted = match solved.outcome {
+        Outcome::Sat(_) => "plan found",
+        Outcome::Unsat => "no region plan",
+        Outcome::Unknown { .. } => "stopped",
+    };
+    assert_eq!(last, Some(wanted), "{file}");
 }
 
 macro_rules! shipped_worlds {
