@@ -16,7 +16,7 @@ mod progress;
 mod row;
 mod tables;
 
-use progress::Progress;
+use indicatif::ProgressBar;
 use row::Row;
 use smcplan::{PlanOptions, World};
 use std::path::PathBuf;
@@ -219,11 +219,11 @@ pub fn run(args: &BenchArgs) -> u8 {
             return super::EXIT_BAD_INPUT;
         }
     }
-    let mut progress = Progress::new(jobs.len() as u64);
+    let progress = progress::progress(jobs.len() as u64);
     let mut failed = false;
     // Rows of the table being printed, for its summary.
     let mut group: Vec<Row> = vec![];
-    let end_group = |group: &mut Vec<Row>, progress: &Progress| {
+    let end_group = |group: &mut Vec<Row>, progress: &ProgressBar| {
         if let Some(first) = group.first() {
             let line = summary(first.table, group);
             progress.suspend(|| {
