@@ -14,6 +14,7 @@
 
 mod progress;
 mod row;
+mod sim;
 mod tables;
 
 use indicatif::ProgressBar;
@@ -55,6 +56,10 @@ pub struct BenchArgs {
     /// Print the names of the instances that would run, and stop.
     #[arg(long)]
     list: bool,
+    /// Time execution and log writing instead of planning: the shipped worlds
+    /// (`worlds/*.toml`) and lanes-8 (eight robots), or the world files named.
+    #[arg(long, conflicts_with_all = ["table", "filter", "list", "csv", "dwell"])]
+    sim: bool,
 }
 
 /// Where a job's world comes from.
@@ -175,6 +180,9 @@ pub fn run(args: &BenchArgs) -> u8 {
         eprintln!("error: --timeout must be a positive number of seconds and --repeat at least 1");
         return super::EXIT_BAD_INPUT;
     }
+    if args.sim {
+        return run_sim(args);
+    }
     let jobs = jobs(args);
     if args.list {
         for j in &jobs {
@@ -286,6 +294,54 @@ pub fn run(args: &BenchArgs) -> u8 {
         }
     }
     end_group(&mut group, &progress);
+    progress.finish_and_clear();
+    if failed {
+        super::EXIT_NO_PLAN
+    } else {
+        super::EXIT_OK
+    }
+}
+
+/// `bench --sim`: one row per world, text or JSON lines.
+fn run_sim(args: &BenchArgs) -> u8 {
+    let worlds = if args.worlds.is_empty() {
+        sim::default_worlds()
+    } else {
+        args.worlds
+            .iter()
+            .map(|f| World::from_file(f).map_err(|e| e.to_string()))
+            .collect()
+    };
+    let worlds = match worlds {
+        Ok(w) => w,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return super::EXIT_BAD_INPUT;
+        }
+    };
+    let progress = progress::progress(worlds.len() as u64);
+    if !args.json {
+        println!(
+            "Execution and logging, median of {} runs\n{}",
+            args.repeat,
+            sim::text_header()
+        );
+    }
+    let mut failed = false;
+    for world in &worlds {
+        progress.set_message(world.name.clone());
+        let row = sim::measure(world, Duration::from_secs_f64(args.timeout), args.repeat);
+        progress.inc(1);
+        progress.suspend(|| match &row {
+            // A row is plain data, which always serialises.
+            Ok(r) if args.json => println!("{}", serde_json::to_string(r).expect("row serialises")),
+            Ok(r) => println!("{}", sim::text_line(r)),
+            Err(e) => {
+                failed |= !e.starts_with("no plan");
+                eprintln!("{}: skipped: {e}", world.name);
+            }
+        });
+    }
     progress.finish_and_clear();
     if failed {
         super::EXIT_NO_PLAN

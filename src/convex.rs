@@ -507,10 +507,15 @@ fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) ->
         SupportedConeT::NonnegativeConeT(rows.le.len()),
     ];
     // Settings are valid by construction (defaults with verbosity off), so
-    // `build` cannot fail.
+    // `build` cannot fail. Iterative refinement of the KKT solves is off: it
+    // cost a third of the time (fig1-reach-avoid at 5 integrators, dwell 4:
+    // 1.53 s → 0.97 s of CPU, the same 171 LPs with the same answers), a plan
+    // is re-checked independently anyway, and a certificate is confirmed by
+    // re-solving it.
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .presolve_enable(false)
+        .iterative_refinement_enable(false)
         .build()
         .expect("default clarabel settings are valid");
     let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {

@@ -9,6 +9,7 @@
 //! (generation, planning, re-check, output) is the same.
 
 use serde_json::Value;
+use std::path::Path;
 use std::process::Command;
 
 /// Every field of a row, as documented in the README ("Speed").
@@ -187,4 +188,68 @@ fn no_matching_instance_is_bad_input() {
         .output()
         .expect("the smcplan binary runs");
     assert_eq!(output.status.code(), Some(2));
+}
+
+/// Runs `smcplan bench --sim --repeat 1 --json WORLD`: its rows and stderr.
+fn bench_sim(world: &str) -> (Vec<Value>, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
+        .args(["bench", "--sim", "--repeat", "1", "--json", world])
+        .output()
+        .expect("the smcplan binary runs");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "stdout:\n{stdout}\nstderr:\n{stderr}"
+    );
+    let rows = stdout
+        .lines()
+        .map(|line| serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}")))
+        .collect();
+    (rows, stderr.into_owned())
+}
+
+#[test]
+fn sim_rows_time_execution_and_logging() {
+    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/fig1-visit-1.toml");
+    let world = world.to_str().expect("a UTF-8 path");
+    let (rows, stderr) = bench_sim(world);
+    assert_eq!(rows.len(), 1, "one row per world; stderr: {stderr}");
+    let row = &rows[0];
+    assert_eq!(row["world"], "fig1-visit-1");
+    assert_eq!(row["robots"], 1);
+    let number = |key: &str| {
+        row[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{key} is a number in {row}"))
+    };
+    assert_eq!(number("physics_rate_hz"), 100.0);
+    // The plan of fig1-visit-1 is 14 samples of 0.5 s (its prefix, then one loop).
+    assert!(number("simulated_seconds") >= 7.0, "{row}");
+    for key in ["execute_seconds", "write_seconds", "log_megabytes"] {
+        assert!(number(key) > 0.0, "{key} in {row}");
+    }
+    let ratio = number("simulated_seconds") / number("execute_seconds");
+    assert!(
+        (number("times_real_time") / ratio - 1.0).abs() < 1e-9,
+        "{row}"
+    );
+    let rate = number("log_megabytes") / number("write_seconds");
+    assert!(
+        (number("write_megabytes_per_second") / rate - 1.0).abs() < 1e-9,
+        "{row}"
+    );
+}
+
+#[test]
+fn sim_of_an_unsat_world_skips_it() {
+    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/unsat-walled.toml");
+    let world = world.to_str().expect("a UTF-8 path");
+    let (rows, stderr) = bench_sim(world);
+    assert!(rows.is_empty());
+    assert!(
+        stderr.contains("unsat-walled: skipped: no plan (unsat)"),
+        "{stderr}"
+    );
 }

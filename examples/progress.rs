@@ -1,0 +1,43 @@
+//! Prints the search's per-horizon progress for a world file: where the
+//! iterations and certificates of a run are spent.
+//!
+//! `cargo run --release --example progress -- worlds/cross-2.toml [dwell]`
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let Some(path) = args.next() else {
+        eprintln!("usage: progress WORLD.toml [DWELL]");
+        std::process::exit(2);
+    };
+    let mut world = match smcplan::World::from_file(&path) {
+        Ok(w) => w,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
+    if let Some(d) = args.next().and_then(|d| d.parse().ok()) {
+        world = world.with_dwell(d).unwrap_or_else(|e| {
+            eprintln!("{e}");
+            std::process::exit(2);
+        });
+    }
+    match smcplan::plan(&world, &smcplan::PlanOptions::default()) {
+        Ok(solved) => {
+            println!("horizon  iterations  certificates  elapsed[s]  ended");
+            for p in &solved.stats.progress {
+                println!(
+                    "{:>7}  {:>10}  {:>12}  {:>10.3}  {}",
+                    p.horizon, p.iterations, p.certificates, p.elapsed_seconds, p.ended
+                );
+            }
+            println!(
+                "total {:.3} s, {} LPs, final LP {:.4} s",
+                solved.stats.total_seconds, solved.stats.lp_solves, solved.stats.final_lp_seconds
+            );
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(3);
+        }
+    }
+}
