@@ -2,6 +2,7 @@
 //! it) and `smcplan check` (judge a recorded run again from its log alone).
 
 use smcplan::log::{write_run, Log, LogError, Run};
+use smcplan::render::RenderOptions;
 use smcplan::report::PlanReport;
 use smcplan::{Outcome, Plan, PlanOptions, SimError, SimOptions, Verdict, World};
 use std::path::{Path, PathBuf};
@@ -45,6 +46,10 @@ pub struct RunArgs {
     /// Physics rate in Hz (the step is dt / ⌈dt · rate⌉).
     #[arg(long, value_name = "HZ", default_value_t = 100.0)]
     rate: f64,
+    /// Also draw the run's figure (as `smcplan render` does) next to the log:
+    /// the same path with `.svg`.
+    #[arg(long)]
+    svg: bool,
     /// Print one JSON object (the verdict and the log's path) instead of text.
     #[arg(long)]
     json: bool,
@@ -198,19 +203,37 @@ pub fn run(args: &RunArgs) -> u8 {
             return EXIT_BAD_INPUT;
         }
     };
+    let figure = if args.svg {
+        let out = path.with_extension("svg");
+        match smcplan::render::render_run(&run, &RenderOptions::default(), &out) {
+            Ok(f) => Some(f.output),
+            Err(e) => {
+                eprintln!(
+                    "error: the log is written ({}), but not its figure: {e}",
+                    path.display()
+                );
+                return EXIT_INTERNAL;
+            }
+        }
+    } else {
+        None
+    };
     let speed = if execution.wall_seconds > 0.0 {
         execution.duration() / execution.wall_seconds
     } else {
         f64::INFINITY
     };
     if args.json {
-        let out = serde_json::json!({
+        let mut out = serde_json::json!({
             "world": world.name,
             "satisfied": verdict.satisfied(),
             "log": path.display().to_string(),
             "verdict": verdict,
             "sim_wall_seconds": execution.wall_seconds,
         });
+        if let Some(f) = &figure {
+            out["figure"] = serde_json::json!(f.display().to_string());
+        }
         println!("{out:#}");
     } else {
         print!("{verdict}");
@@ -221,6 +244,9 @@ pub fn run(args: &RunArgs) -> u8 {
             speed
         );
         println!("log: {}", path.display());
+        if let Some(f) = &figure {
+            println!("figure: {}", f.display());
+        }
     }
     exit_code(&verdict)
 }

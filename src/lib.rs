@@ -10,7 +10,8 @@
 //! re-check). Execution and judgement follow: [`sim`] (the plan executed in
 //! rigid-body physics, every physics step checked) →
 //! [`verdict`](mod@verdict) (ψ and the safety facts on the executed run) →
-//! [`log`] (MCAP run logs, read back by [`Log`]).
+//! [`log`] (MCAP run logs, read back by [`Log`]) → [`render`] (figures of a
+//! run, as in the paper's Figs. 1–3).
 //!
 //! # In a test suite
 //!
@@ -65,6 +66,7 @@ pub mod encode;
 pub mod log;
 pub mod ltl;
 pub mod plan;
+pub mod render;
 pub mod report;
 pub mod sim;
 pub mod smc;

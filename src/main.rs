@@ -12,6 +12,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 mod bench;
+mod cli_render;
 mod cli_run;
 mod cli_test;
 
@@ -60,6 +61,13 @@ enum Command {
     ///
     /// Exit codes: 0 every world met its expectation, 1 some world failed, 2 bad arguments.
     Test(cli_test::TestArgs),
+    /// Draw the figure of a recorded run from its MCAP log, as in the paper's Figs. 1–3:
+    /// workspace, obstacles, labelled regions, and per robot the planned samples
+    /// (dots) and the executed trajectory (a line). SVG or PNG, by the output's extension.
+    ///
+    /// Exit codes: 0 written, 2 bad input (not a complete run log, unknown
+    /// extension, bad size; nothing is written), 3 internal error.
+    Render(cli_render::RenderArgs),
 }
 
 #[derive(clap::Args)]
@@ -95,6 +103,7 @@ fn main() -> ExitCode {
         Command::Run(args) => ExitCode::from(cli_run::run(&args)),
         Command::Check(args) => ExitCode::from(cli_run::check(&args)),
         Command::Test(args) => ExitCode::from(cli_test::run(&args)),
+        Command::Render(args) => ExitCode::from(cli_render::run(&args)),
     }
 }
 
