@@ -485,6 +485,14 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
     };
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(error)?;
     tmp.write_all(bytes).map_err(error)?;
+    // A temporary file is private (0600); a figure is for everyone to read.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(error)?;
+    }
     tmp.as_file().sync_all().map_err(error)?;
     tmp.persist(path).map_err(|e| error(e.error))?;
     Ok(())
