@@ -57,6 +57,8 @@ const MIN_DEFAULT_WIDTH: u32 = 640;
 /// frames, more than a figure's pixels can show.
 pub const MAX_TRACE_POINTS: usize = 2000;
 
+/// Radius in pixels of a planned sample's dot.
+const PLANNED_DOT: u32 = 3;
 /// Height of the header (title, mission, legend) in pixels.
 const HEADER: u32 = 78;
 /// Height of a panel's caption (the robot's name) in `per_robot` figures.
@@ -586,10 +588,10 @@ fn paint_header<DB: DrawingBackend>(
     ))?;
     area.draw(&Text::new("executed", (cx + 24, y), note.clone()))?;
     cx += 24 + 62;
-    area.draw(&Circle::new((cx + 4, y), 3, NOTE.stroke_width(1)))?;
+    area.draw(&Circle::new((cx + 4, y), PLANNED_DOT, NOTE.stroke_width(1)))?;
     area.draw(&Text::new("planned sample", (cx + 12, y), note.clone()))?;
     cx += 12 + 104;
-    area.draw(&Circle::new((cx + 4, y), 3, NOTE.filled()))?;
+    area.draw(&Circle::new((cx + 4, y), PLANNED_DOT, NOTE.filled()))?;
     area.draw(&Text::new("sample in the loop", (cx + 12, y), note.clone()))?;
     cx += 12 + 126;
     area.draw(&Circle::new((cx + 5, y), 5, BLACK.filled()))?;
@@ -688,36 +690,29 @@ fn paint_panel<DB: DrawingBackend>(
         vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
         BLACK.stroke_width(2),
     )))?;
-    let label = (FAMILY, 14)
-        .into_font()
-        .color(&BLACK)
-        .pos(Pos::new(HPos::Center, VPos::Center));
-    for region in &world.regions {
-        let c = region.polygon.centroid();
-        chart.draw_series(std::iter::once(Text::new(
-            region.name.clone(),
-            (c[0], c[1]),
-            label.clone(),
-        )))?;
-    }
-
+    // Executed: one line per robot; all lines before any planned dots, so
+    // that no robot's line hides another's plan.
     for &i in robots {
-        let colour = rgb(robot_colour(i));
-        // Executed: one line per robot.
         chart.draw_series(std::iter::once(PathElement::new(
             scene.executed[i].clone(),
-            colour.stroke_width(2),
+            rgb(robot_colour(i)).stroke_width(2),
         )))?;
-        // Planned samples: hollow dots, filled inside the loop (steps k..L).
+    }
+    for &i in robots {
+        let colour = rgb(robot_colour(i));
+        // Planned samples: open dots (white inside, so they show on the
+        // executed line), filled inside the loop (steps k..L).
         let rp = &scene.plan.robots[i];
         let loop_start = scene.plan.loop_start.unwrap_or(usize::MAX);
         chart.draw_series(rp.positions.iter().enumerate().map(|(t, p)| {
-            let style = if t >= loop_start {
-                colour.filled()
+            let (fill, edge) = if t >= loop_start {
+                (colour.filled(), colour.filled())
             } else {
-                colour.stroke_width(1)
+                (WHITE.filled(), colour.stroke_width(1))
             };
-            Circle::new((p[0], p[1]), 3, style)
+            EmptyElement::at((p[0], p[1]))
+                + Circle::new((0, 0), PLANNED_DOT, fill)
+                + Circle::new((0, 0), PLANNED_DOT, edge)
         }))?;
     }
     for &i in robots {
@@ -743,6 +738,23 @@ fn paint_panel<DB: DrawingBackend>(
                     ),
             ))?;
         }
+    }
+    // Region names last, on a light box, so that no trajectory hides them.
+    let label = (FAMILY, 14)
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    for region in &world.regions {
+        let c = region.polygon.centroid();
+        let (w, h) = panel
+            .estimate_text_size(&region.name, &label)
+            .unwrap_or((8 * region.name.len() as u32, 14));
+        let (w, h) = (w as i32 / 2 + 3, h as i32 / 2 + 2);
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((c[0], c[1]))
+                + Rectangle::new([(-w, -h), (w, h)], WHITE.mix(0.7).filled())
+                + Text::new(region.name.clone(), (0, 0), label.clone()),
+        ))?;
     }
     Ok(())
 }

@@ -122,7 +122,7 @@ fn the_svg_names_every_region_and_draws_one_executed_path_per_robot() {
     assert!(!world.regions.is_empty());
     for region in &world.regions {
         assert!(
-            facts.texts.iter().any(|t| *t == region.name),
+            facts.texts.contains(&region.name),
             "region `{}` is not named in the figure; texts: {:?}",
             region.name,
             facts.texts
@@ -335,4 +335,19 @@ fn a_size_out_of_range_exits_2_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     assert!(text(&o.stderr).contains("width 20"), "{}", text(&o.stderr));
     assert!(listing(dir.path()).is_empty());
+}
+
+#[test]
+fn without_output_the_figure_goes_beside_the_log() {
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let log = dir.path().join("copy.mcap");
+    std::fs::copy(log_path(), &log).expect("copy the log");
+    let o = smcplan(&["render", log.to_str().expect("utf-8 path"), "--cells"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(
+        listing(dir.path()),
+        vec!["copy.mcap".to_string(), "copy.svg".to_string()]
+    );
+    let facts = parse_svg(&std::fs::read_to_string(dir.path().join("copy.svg")).expect("read"));
+    assert_eq!(count(&facts.polyline_strokes, &hex(robot_colour(1))), 1);
 }
