@@ -1,5 +1,6 @@
 //! `smcplan render`: the figure of a recorded run, from its MCAP log.
 
+use smcplan::log::LogError;
 use smcplan::render::{render_log, Format, RenderError, RenderOptions};
 use smcplan::Log;
 use std::path::PathBuf;
@@ -54,6 +55,13 @@ pub fn run(args: &RenderArgs) -> u8 {
     }
     let log = match Log::open(&args.log) {
         Ok(l) => l,
+        Err(LogError::Io { path, message }) => {
+            eprintln!(
+                "error: {}: cannot read the log ({message}); check the path: give an MCAP log written by `smcplan run`",
+                path.display()
+            );
+            return EXIT_BAD_INPUT;
+        }
         Err(e) => {
             eprintln!("error: {e}");
             return EXIT_BAD_INPUT;
