@@ -17,6 +17,7 @@
 use super::{Frame, WORKSPACE};
 use crate::plan::TOLERANCE;
 use crate::world::World;
+use parry2d_f64::bounding_volume::Aabb;
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query;
 use parry2d_f64::shape::SharedShape;
@@ -180,7 +181,12 @@ pub struct Monitor<'w> {
     world: &'w World,
     footprints: Vec<SharedShape>,
     obstacles: Vec<SharedShape>,
+    /// The obstacles' bounding boxes: a distance between boxes bounds the
+    /// distance between shapes from below, which lets most exact queries be skipped.
+    obstacle_boxes: Vec<Aabb>,
     walls: Vec<(Pose, SharedShape)>,
+    /// The walls' bounding boxes.
+    wall_boxes: Vec<Aabb>,
     steps_per_sample: usize,
     pass_ends: Vec<usize>,
     loop_entry: Option<usize>,
@@ -210,7 +216,7 @@ impl<'w> Monitor<'w> {
             .iter()
             .map(|r| SharedShape::cuboid(r.footprint, r.footprint))
             .collect();
-        let obstacles = world
+        let obstacles: Vec<SharedShape> = world
             .obstacles
             .iter()
             .map(|o| {
@@ -225,6 +231,8 @@ impl<'w> Monitor<'w> {
             })
             .collect();
         let walls = walls(world.workspace);
+        let obstacle_boxes = obstacles.iter().map(|o| o.compute_local_aabb()).collect();
+        let wall_boxes = walls.iter().map(|(pose, w)| w.compute_aabb(pose)).collect();
         let facts = world
             .robots
             .iter()
@@ -249,7 +257,9 @@ impl<'w> Monitor<'w> {
             world,
             footprints,
             obstacles,
+            obstacle_boxes,
             walls,
+            wall_boxes,
             steps_per_sample: steps_per_sample.max(1),
             pass_ends: pass_ends.to_vec(),
             loop_entry,
@@ -282,11 +292,22 @@ impl<'w> Monitor<'w> {
         for (i, fr) in frames.iter().enumerate() {
             let robot = &self.world.robots[i];
             let p = [fr.state[0], fr.state[1]];
-            // Obstacles.
+            let body = self.footprints[i].compute_aabb(&poses[i]);
+            // Obstacles. The exact clearance matters only where it could be a
+            // fault (≤ 0) or a new smallest clearance; the boxes' distance
+            // rules the others out.
             for (o, shape) in self.obstacles.iter().enumerate() {
-                let c = clearance(&poses[i], &*self.footprints[i], &Pose::IDENTITY, &**shape);
                 let name = &self.world.obstacles[o].name;
                 let fact = &mut self.facts[i];
+                let smallest = fact
+                    .min_obstacle_clearance
+                    .as_ref()
+                    .map_or(f64::INFINITY, |e| e.value);
+                let bound = box_distance(&body, &self.obstacle_boxes[o]);
+                if bound > 0.0 && bound >= smallest && !fr.contacts.iter().any(|n| n == name) {
+                    continue;
+                }
+                let c = clearance(&poses[i], &*self.footprints[i], &Pose::IDENTITY, &**shape);
                 if fact
                     .min_obstacle_clearance
                     .as_ref()
@@ -303,17 +324,25 @@ impl<'w> Monitor<'w> {
                     faults.push((Key::Obstacle(i, o), c, 0.0, true, touched));
                 }
             }
-            // Workspace boundary.
+            // Workspace boundary, pruned as the obstacles are.
+            let touched = fr.contacts.iter().any(|n| n == WORKSPACE);
+            let smallest = self.facts[i].min_workspace_clearance.value;
             let c = self
                 .walls
                 .iter()
-                .map(|(pose, wall)| clearance(&poses[i], &*self.footprints[i], pose, &**wall))
+                .zip(&self.wall_boxes)
+                .filter(|(_, b)| {
+                    touched || {
+                        let bound = box_distance(&body, b);
+                        bound <= 0.0 || bound < smallest
+                    }
+                })
+                .map(|((pose, wall), _)| clearance(&poses[i], &*self.footprints[i], pose, &**wall))
                 .fold(f64::INFINITY, f64::min);
             if c < self.facts[i].min_workspace_clearance.value {
                 self.facts[i].min_workspace_clearance.value = c;
                 self.facts[i].min_workspace_clearance.time = t;
             }
-            let touched = fr.contacts.iter().any(|n| n == WORKSPACE);
             if c <= 0.0 || touched {
                 faults.push((Key::Workspace(i), c, 0.0, true, touched));
             }
@@ -390,14 +419,22 @@ impl<'w> Monitor<'w> {
                 if d < self.world.epsilon - TOLERANCE {
                     faults.push((Key::Separation(a, b), d, self.world.epsilon, true, false));
                 }
+                let (na, nb) = (&self.world.robots[a].name, &self.world.robots[b].name);
+                let touched = frames[a].contacts.contains(nb) || frames[b].contacts.contains(na);
+                // Footprints apart by their boxes cannot overlap.
+                let boxes_apart = box_distance(
+                    &self.footprints[a].compute_aabb(&poses[a]),
+                    &self.footprints[b].compute_aabb(&poses[b]),
+                ) > 0.0;
+                if boxes_apart && !touched {
+                    continue;
+                }
                 let c = clearance(
                     &poses[a],
                     &*self.footprints[a],
                     &poses[b],
                     &*self.footprints[b],
                 );
-                let (na, nb) = (&self.world.robots[a].name, &self.world.robots[b].name);
-                let touched = frames[a].contacts.contains(nb) || frames[b].contacts.contains(na);
                 if c <= 0.0 || touched {
                     faults.push((Key::Overlap(a, b), c, 0.0, true, touched));
                 }
@@ -495,6 +532,12 @@ impl<'w> Monitor<'w> {
             frames: self.frames,
         }
     }
+}
+
+/// The distance between two boxes (0 when they meet): a lower bound on the
+/// distance between any shapes inside them.
+fn box_distance(a: &Aabb, b: &Aabb) -> f64 {
+    Aabb::new(a.mins - b.maxs, a.maxs - b.mins).distance_to_origin()
 }
 
 /// Signed clearance between two shapes: their distance when apart, minus the

@@ -326,7 +326,10 @@ impl Polygon {
 
     /// Whether `p` is in the closed polygon, allowing `tol` outside.
     pub fn contains(&self, p: [f64; 2], tol: f64) -> bool {
-        self.depth(p) >= -tol
+        // The bounding box first: cheap, and it rules out most polygons.
+        let [x0, x1, y0, y1] = self.bbox();
+        let outside_box = p[0] < x0 - tol || p[0] > x1 + tol || p[1] < y0 - tol || p[1] > y1 + tol;
+        !outside_box && self.depth(p) >= -tol
     }
 
     /// Whether `p` is strictly inside, by more than `tol` from every edge.
@@ -337,8 +340,13 @@ impl Polygon {
     /// How deep `p` lies inside: the smallest distance to an edge line,
     /// negative outside (then minus the largest violation of an edge line).
     pub fn depth(&self, p: [f64; 2]) -> f64 {
-        self.halfplanes()
-            .iter()
+        // Edge by edge, without collecting `halfplanes()`: the executor asks
+        // this for every robot, region and physics step.
+        (0..self.vertices.len())
+            .filter_map(|k| {
+                let (a, b) = self.edge(k);
+                HalfPlane::left_of(a, b)
+            })
             .map(|h| -h.signed_distance(p))
             .fold(f64::INFINITY, f64::min)
     }
