@@ -96,6 +96,7 @@ struct PlanArgs {
 }
 
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = Cli::parse();
     match cli.command {
         Command::Plan(args) => ExitCode::from(run_plan(&args)),
@@ -104,6 +105,18 @@ fn main() -> ExitCode {
         Command::Check(args) => ExitCode::from(cli_run::check(&args)),
         Command::Test(args) => ExitCode::from(cli_test::run(&args)),
         Command::Render(args) => ExitCode::from(cli_render::run(&args)),
+    }
+}
+
+/// Lets a closed pipe end the process quietly, as it does `cat` or `grep`:
+/// Rust ignores SIGPIPE, so that `smcplan plan … | head` would otherwise
+/// panic on its next line of output.
+fn quiet_broken_pipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to the default is
+    // async-signal-safe and done before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

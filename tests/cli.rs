@@ -1080,3 +1080,22 @@ fn readme_documents_every_json_field() {
         }
     }
 }
+
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::process::Stdio;
+    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/fig1-visit-1.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_smcplan"))
+        .arg("plan")
+        .arg(&world)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the smcplan binary runs");
+    // The reader goes away while the planner is still working (about 1 s).
+    drop(child.stdout.take());
+    let output = child.wait_with_output().expect("smcplan ends");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!output.status.success());
+}
