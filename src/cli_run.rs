@@ -48,6 +48,16 @@ pub struct RunArgs {
     /// Print one JSON object (the verdict and the log's path) instead of text.
     #[arg(long)]
     json: bool,
+    /// After writing the log, serve the run over the Foxglove WebSocket
+    /// protocol, paced to real time (needs a build with `--features live`).
+    #[arg(long)]
+    live: bool,
+    /// Where `--live` listens (HOST:PORT; port 0 picks a free one).
+    #[arg(long, value_name = "HOST:PORT", default_value = "127.0.0.1:8765")]
+    live_addr: String,
+    /// How long `--live` waits for a viewer to connect before it plays anyway.
+    #[arg(long, value_name = "SECONDS", default_value_t = 30.0)]
+    live_wait: f64,
 }
 
 /// Arguments of `smcplan check`.
@@ -115,7 +125,18 @@ pub fn run(args: &RunArgs) -> u8 {
         eprintln!("error: {e}");
         return EXIT_BAD_INPUT;
     }
-    let plan = match &args.plan {
+    if args.live && !cfg!(feature = "live") {
+        eprintln!(
+            "error: --live needs the Foxglove WebSocket server, which this build leaves out; \
+             rebuild with `cargo build --release --features live` (or `cargo run --release --features live -- run … --live`)"
+        );
+        return EXIT_BAD_INPUT;
+    }
+    if !(args.live_wait.is_finite() && args.live_wait >= 0.0) {
+        eprintln!("error: --live-wait must be a number of seconds ≥ 0");
+        return EXIT_BAD_INPUT;
+    }
+    let (plan, stats) = match &args.plan {
         Some(path) => {
             let plan = match read_plan(path) {
                 Ok(p) => p,
@@ -139,7 +160,7 @@ pub fn run(args: &RunArgs) -> u8 {
                 }
                 return EXIT_BAD_INPUT;
             }
-            plan
+            (plan, None)
         }
         None => {
             let plan_options = PlanOptions {
@@ -154,7 +175,7 @@ pub fn run(args: &RunArgs) -> u8 {
                 }
             };
             match solved.outcome {
-                Outcome::Sat(plan) => plan,
+                Outcome::Sat(plan) => (plan, Some(solved.stats)),
                 Outcome::Unsat => {
                     eprintln!(
                         "{}: unsat: no plan up to horizon {}; nothing to run",
@@ -186,6 +207,7 @@ pub fn run(args: &RunArgs) -> u8 {
         plan: &plan,
         execution: &execution,
         verdict: &verdict,
+        stats: stats.as_ref(),
     };
     let path = match write_run(&run, args.log.as_deref(), Some(&interrupt)) {
         Ok(p) => p,
@@ -222,7 +244,47 @@ pub fn run(args: &RunArgs) -> u8 {
         );
         println!("log: {}", path.display());
     }
+    if args.live {
+        if let Err(e) = live(&run, args, &interrupt) {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    }
     exit_code(&verdict)
+}
+
+/// `--live`: serve the run to a Foxglove viewer, paced to real time. The
+/// log is already written, so Ctrl-C here only ends the stream.
+#[cfg(feature = "live")]
+fn live(run: &Run, args: &RunArgs, interrupt: &AtomicBool) -> Result<(), LogError> {
+    use smcplan::log::live::Live;
+    let server = Live::start(&args.live_addr)?;
+    let url = server.url();
+    eprintln!("live: serving {url} (Foxglove: Open connection → Foxglove WebSocket → {url})");
+    let wait = std::time::Duration::from_secs_f64(args.live_wait);
+    if !server.wait_for_client(wait, Some(interrupt)) && !interrupt.load(Ordering::Relaxed) {
+        eprintln!(
+            "live: no viewer connected within {} s; playing anyway",
+            args.live_wait
+        );
+    }
+    eprintln!(
+        "live: playing {:.2} s of simulation in real time",
+        run.execution.duration()
+    );
+    match server.play(run, Some(interrupt)) {
+        Ok(()) => eprintln!("live: done"),
+        Err(LogError::Interrupted) => eprintln!("live: stopped (the log is complete)"),
+        Err(e) => return Err(e),
+    }
+    server.stop();
+    Ok(())
+}
+
+/// Without the `live` feature `run` refuses `--live` before doing anything.
+#[cfg(not(feature = "live"))]
+fn live(_: &Run, _: &RunArgs, _: &AtomicBool) -> Result<(), LogError> {
+    unreachable!("--live is refused up front in builds without the `live` feature")
 }
 
 fn exit_code(verdict: &Verdict) -> u8 {

@@ -62,6 +62,7 @@ fn shipped_worlds_execute_and_their_logs_agree() {
             plan: &plan,
             execution: &execution,
             verdict: &v,
+            stats: None,
         };
         write_run(&run, Some(&path), None).expect("the log is written");
         let log = Log::open(&path).expect("the log reads back");

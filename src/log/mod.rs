@@ -1,25 +1,111 @@
-//! Run logs: one self-contained MCAP file per run.
+//! Run logs: one self-contained MCAP file per run, which Foxglove opens as a
+//! replay and `smcplan check` re-judges from the file alone.
 //!
 //! A log embeds the world file (attachment [`WORLD_ATTACHMENT`]), the plan
 //! (attachment [`PLAN_ATTACHMENT`], JSON), the run's options (metadata
-//! [`RUN_METADATA`]) and the verdict (metadata [`VERDICT_METADATA`]), and has
-//! one channel per robot, `/robots/<name>/state`, with its executed state at
-//! every physics step (JSON messages, schema encoding `jsonschema`, schema
-//! [`record::state_schema`]). Log time is simulation time in nanoseconds.
+//! [`RUN_METADATA`]) and the verdict (metadata [`VERDICT_METADATA`]). Its
+//! channels are listed in [`TOPICS`] (and in the README's table, which a
+//! test holds to it): the executed state of every robot at every physics
+//! step (`/robots/<name>/state`, what `check` reads), the Foxglove scene and
+//! transforms ([`scene`]), the log messages ([`events`]) and the plot
+//! channels ([`plot`]). Log time is simulation time in nanoseconds.
 //!
-//! - [`writer`]: an MCAP writer that writes to a temporary file and renames
-//!   it into place when complete;
+//! - [`writer`]: an MCAP writer (zstd chunks, summary section) that writes to
+//!   a temporary file and renames it into place when complete;
 //! - [`record`]: what a run writes, in one place ([`record::recorders`] lists
 //!   the channel groups);
 //! - `read`: [`Log`], which reads a log back and recomputes its verdict from
-//!   the file alone.
+//!   the file alone;
+//! - `live` (cargo feature `live`): the same channels over the Foxglove
+//!   WebSocket protocol, paced to real time.
 
+pub mod events;
+#[cfg(feature = "live")]
+pub mod live;
+pub mod plot;
 mod read;
 pub mod record;
+pub mod scene;
 pub mod writer;
 
 pub use read::{ChannelInfo, Log};
 pub use record::{write_run, Run};
+
+/// One channel (or one family of channels) of a run log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TopicDoc {
+    /// The topic; `<robot>`, `<a>`, `<b>` stand for robot names (`<a>`
+    /// before `<b>` in world order).
+    pub topic: &'static str,
+    /// The schema's name.
+    pub schema: &'static str,
+    /// The message encoding (`protobuf` for Foxglove's schemas, whose schema
+    /// encoding is `protobuf` too; `json` with schema encoding `jsonschema`).
+    pub encoding: &'static str,
+    /// Messages per channel: `1`, `F` (one per physics frame: the initial
+    /// state and one per physics step), `D` (one per display frame, see
+    /// [`record::display_stride`]), `R·D` (one per robot per display frame),
+    /// `≥ 1`.
+    pub count: &'static str,
+}
+
+/// Every channel of a run log: what the README's table lists.
+pub const TOPICS: &[TopicDoc] = &[
+    TopicDoc {
+        topic: "/scene/world",
+        schema: "foxglove.SceneUpdate",
+        encoding: "protobuf",
+        count: "1",
+    },
+    TopicDoc {
+        topic: "/scene/plan",
+        schema: "foxglove.SceneUpdate",
+        encoding: "protobuf",
+        count: "1",
+    },
+    TopicDoc {
+        topic: "/scene/robots",
+        schema: "foxglove.SceneUpdate",
+        encoding: "protobuf",
+        count: "D",
+    },
+    TopicDoc {
+        topic: "/tf",
+        schema: "foxglove.FrameTransform",
+        encoding: "protobuf",
+        count: "R·D",
+    },
+    TopicDoc {
+        topic: "/log",
+        schema: "foxglove.Log",
+        encoding: "protobuf",
+        count: "≥ 1",
+    },
+    TopicDoc {
+        topic: "/robots/<robot>/state",
+        schema: STATE_SCHEMA_NAME,
+        encoding: "json",
+        count: "F",
+    },
+    TopicDoc {
+        topic: "/robots/<robot>/metrics",
+        schema: plot::METRICS_SCHEMA_NAME,
+        encoding: "json",
+        count: "D",
+    },
+    TopicDoc {
+        topic: "/pairs/<a>/<b>",
+        schema: plot::PAIR_SCHEMA_NAME,
+        encoding: "json",
+        count: "D",
+    },
+    TopicDoc {
+        topic: "/mission/propositions",
+        schema: plot::PROPOSITIONS_SCHEMA_NAME,
+        encoding: "json",
+        count: "D",
+    },
+];
 
 use std::path::PathBuf;
 
@@ -35,8 +121,9 @@ pub const RUN_METADATA: &str = "smcplan.run";
 pub const VERDICT_METADATA: &str = "smcplan.verdict";
 /// The schema name of the robot state messages.
 pub const STATE_SCHEMA_NAME: &str = "smcplan.RobotState";
-/// Version of the log layout, in the run metadata.
-pub const FORMAT_VERSION: &str = "1";
+/// Version of the log layout, in the run metadata (2: the Foxglove scene,
+/// `/log`, the plot channels, zstd chunks).
+pub const FORMAT_VERSION: &str = "2";
 
 /// Why a log could not be written or read.
 #[derive(Debug, Clone, thiserror::Error)]
@@ -88,4 +175,12 @@ pub enum LogError {
     /// Writing was stopped from outside (Ctrl-C); nothing was left behind.
     #[error("interrupted; no log written")]
     Interrupted,
+    /// The live view could not be served.
+    #[error("live view on {addr}: {message}")]
+    Live {
+        /// The address it was to be served on.
+        addr: String,
+        /// What went wrong.
+        message: String,
+    },
 }

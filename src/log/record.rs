@@ -1,15 +1,17 @@
 //! What a run's log holds, in one place: the embedded world, plan, options
 //! and verdict, and the channel groups ([`Recorder`]s) listed by
-//! [`recorders`]. A new group of channels (a Foxglove scene, say) is one more
-//! `Recorder` in that list.
+//! [`recorders`]. A new group of channels is one more `Recorder` in that
+//! list; [`record`] plays every group into a [`Sink`] (the file, or the live
+//! view), frame by frame in time order.
 
-use super::writer::{ChannelId, ChannelSpec, LogWriter};
+use super::writer::{ChannelId, ChannelSpec, LogWriter, Sink};
 use super::{
-    LogError, FORMAT_VERSION, PLAN_ATTACHMENT, RUN_METADATA, STATE_SCHEMA_NAME, VERDICT_METADATA,
-    WORLD_ATTACHMENT,
+    events, plot, scene, LogError, FORMAT_VERSION, PLAN_ATTACHMENT, RUN_METADATA,
+    STATE_SCHEMA_NAME, VERDICT_METADATA, WORLD_ATTACHMENT,
 };
 use crate::plan::Plan;
 use crate::sim::Execution;
+use crate::smc::Stats;
 use crate::verdict::Verdict;
 use crate::world::World;
 use std::collections::BTreeMap;
@@ -27,20 +29,87 @@ pub struct Run<'a> {
     pub execution: &'a Execution,
     /// The verdict on it.
     pub verdict: &'a Verdict,
+    /// The planner's statistics when this run planned (the `/log` channel
+    /// replays its progress); `None` for a plan read from a file.
+    pub stats: Option<&'a Stats>,
+}
+
+impl Run<'_> {
+    /// Physics frames per robot (the initial state and one per physics step).
+    pub fn frames(&self) -> usize {
+        self.execution.robots.first().map_or(0, |r| r.frames.len())
+    }
+
+    /// Simulation time of physics frame `f` (s).
+    pub fn time(&self, f: usize) -> f64 {
+        self.execution
+            .robots
+            .first()
+            .map_or(0.0, |r| r.frames[f].t)
+    }
+
+    /// Whether frame `f` is a display frame (see [`display_stride`]).
+    pub fn is_display_frame(&self, f: usize) -> bool {
+        f.is_multiple_of(display_stride(self.execution.step)) || f + 1 == self.frames()
+    }
+}
+
+/// The scene, the transforms and the plot channels are written at a display
+/// rate of at least this many frames per second of simulation time
+/// (Foxglove draws at screen rate; every physics step would only make the
+/// file larger).
+pub const DISPLAY_RATE: f64 = 30.0;
+
+/// Physics frames per display frame for a physics step of `step` seconds:
+/// the largest whole number that keeps the display rate at or above
+/// [`DISPLAY_RATE`] (3 at the default 100 Hz physics: 33 frames per second).
+/// The display frames are every `display_stride`-th physics frame from 0, and
+/// the last frame.
+pub fn display_stride(step: f64) -> usize {
+    ((1.0 / (DISPLAY_RATE * step) + 1e-9).floor() as usize).max(1)
 }
 
 /// A group of channels of a run's log.
 pub trait Recorder {
     /// Registers the group's channels.
-    fn start(&mut self, log: &mut LogWriter, run: &Run) -> Result<(), LogError>;
+    fn start(&mut self, out: &mut dyn Sink, run: &Run) -> Result<(), LogError>;
     /// Writes the group's messages for physics frame `f` (0 is the initial
     /// state; every robot has one frame per physics step), in time order.
-    fn frame(&mut self, log: &mut LogWriter, run: &Run, f: usize) -> Result<(), LogError>;
+    fn frame(&mut self, out: &mut dyn Sink, run: &Run, f: usize) -> Result<(), LogError>;
 }
 
-/// The channel groups every run log has.
+/// The channel groups every run log has: the robot states, the Foxglove
+/// scene and transforms ([`scene`]), the `/log` messages ([`events`]) and
+/// the plot channels ([`plot`]).
 pub fn recorders() -> Vec<Box<dyn Recorder>> {
-    vec![Box::new(RobotStates::default())]
+    vec![
+        Box::new(RobotStates::default()),
+        Box::new(scene::SceneRecorder::default()),
+        Box::new(events::Events::default()),
+        Box::new(plot::Plots::default()),
+    ]
+}
+
+/// Plays every channel group of `run` into `out`, frame by frame; stops with
+/// [`LogError::Interrupted`] when `interrupt` is raised.
+pub fn record(
+    run: &Run,
+    out: &mut dyn Sink,
+    interrupt: Option<&AtomicBool>,
+) -> Result<(), LogError> {
+    let mut groups = recorders();
+    for g in &mut groups {
+        g.start(out, run)?;
+    }
+    for f in 0..run.frames() {
+        if interrupt.is_some_and(|i| i.load(Ordering::Relaxed)) {
+            return Err(LogError::Interrupted);
+        }
+        for g in &mut groups {
+            g.frame(out, run, f)?;
+        }
+    }
+    Ok(())
 }
 
 /// The topic of a robot's executed states.
@@ -87,7 +156,7 @@ struct RobotStates {
 }
 
 impl Recorder for RobotStates {
-    fn start(&mut self, log: &mut LogWriter, run: &Run) -> Result<(), LogError> {
+    fn start(&mut self, out: &mut dyn Sink, run: &Run) -> Result<(), LogError> {
         let schema = serde_json::to_vec_pretty(&state_schema())
             // A JSON value always serialises.
             .expect("JSON values serialise");
@@ -98,18 +167,19 @@ impl Recorder for RobotStates {
                 schema_encoding: "jsonschema".into(),
                 schema: schema.clone(),
                 message_encoding: "json".into(),
+                latched: false,
             };
-            self.channels.push(log.channel(&spec)?);
+            self.channels.push(out.channel(&spec)?);
         }
         Ok(())
     }
 
-    fn frame(&mut self, log: &mut LogWriter, run: &Run, f: usize) -> Result<(), LogError> {
+    fn frame(&mut self, out: &mut dyn Sink, run: &Run, f: usize) -> Result<(), LogError> {
         for (trace, &channel) in run.execution.robots.iter().zip(&self.channels) {
             let frame = &trace.frames[f];
             // A frame of numbers and strings always serialises.
             let data = serde_json::to_vec(frame).expect("frames serialise");
-            log.write(channel, log_time(frame.t), &data)?;
+            out.write(channel, log_time(frame.t), &data)?;
         }
         Ok(())
     }
@@ -124,6 +194,8 @@ pub fn log_time(t: f64) -> u64 {
 /// `None` to a fresh `logs/<world>-<UTC time>.mcap`; returns the path.
 /// Nothing is left under the final name unless the file is complete; when
 /// `interrupt` is raised the file is abandoned with [`LogError::Interrupted`].
+/// The messages are written chunk by chunk to the temporary file as they
+/// are made (see [`super::writer`]).
 pub fn write_run(
     run: &Run,
     path: Option<&Path>,
@@ -151,19 +223,7 @@ pub fn write_run(
             ("options".to_string(), options),
         ]),
     )?;
-    let mut groups = recorders();
-    for g in &mut groups {
-        g.start(&mut log, run)?;
-    }
-    let frames = run.execution.robots.first().map_or(0, |r| r.frames.len());
-    for f in 0..frames {
-        if interrupt.is_some_and(|i| i.load(Ordering::Relaxed)) {
-            return Err(LogError::Interrupted);
-        }
-        for g in &mut groups {
-            g.frame(&mut log, run, f)?;
-        }
-    }
+    record(run, &mut log, interrupt)?;
     let verdict = serde_json::to_string(run.verdict).expect("verdicts serialise");
     log.metadata(
         VERDICT_METADATA,

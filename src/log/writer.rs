@@ -1,7 +1,21 @@
 //! A small MCAP writer that never leaves a partial file under its final name:
-//! it writes to a hidden temporary file beside the target and renames it into
-//! place when the file is complete. Dropping a [`LogWriter`] without
-//! [`LogWriter::finish`] (an error, a panic, Ctrl-C) deletes the temporary file.
+//! it writes to a hidden temporary file beside the target
+//! (`.<name>.<random>.part`, e.g. `logs/.cross-4-20261213-120000.mcap.Xa3k9Q.part`)
+//! and renames it into place when the file is complete. Dropping a
+//! [`LogWriter`] without [`LogWriter::finish`] (an error, a panic, Ctrl-C)
+//! deletes the temporary file.
+//!
+//! Messages go into zstd-compressed chunks, and a chunk is closed and handed
+//! to the operating system after [`CHUNK_SECONDS`] of log time or
+//! [`CHUNK_BYTES`] of messages, whichever comes first. So a process that is
+//! killed outright (SIGKILL, SIGTERM, a power cut short of the disk) leaves
+//! its temporary file behind with every completed chunk readable by a
+//! streaming MCAP reader; only the summary section, written by `finish`,
+//! is missing. The summary (chunk, attachment and metadata indexes, message
+//! statistics) lets Foxglove seek in a finished file.
+//!
+//! [`Sink`] is what the channel groups write to: a [`LogWriter`], or the live
+//! view's server ([`super::live`], with the `live` feature).
 
 use super::LogError;
 use mcap::records::{MessageHeader, Metadata};
@@ -12,10 +26,41 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use tempfile::NamedTempFile;
 
-/// A channel registered with [`LogWriter::channel`].
+/// Log time after which the open chunk is closed and written out, so that
+/// Foxglove can seek at this granularity and a killed run loses at most this
+/// much of its messages (nanoseconds: 1 s of simulation time).
+pub const CHUNK_SECONDS: u64 = 1_000_000_000;
+/// Uncompressed message bytes after which the open chunk is closed (the mcap
+/// crate's target chunk size).
+pub const CHUNK_BYTES: u64 = 1024 * 1024;
+
+/// A channel registered with [`Sink::channel`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ChannelId {
     id: u16,
+}
+
+impl ChannelId {
+    /// A channel id of a sink that numbers its channels itself.
+    pub(crate) fn new(id: u16) -> ChannelId {
+        ChannelId { id }
+    }
+
+    /// The number the sink gave the channel.
+    pub(crate) fn index(self) -> u16 {
+        self.id
+    }
+}
+
+/// Where a run's channels go: the MCAP file, or a live view. Channel groups
+/// ([`super::record::Recorder`]) write through this trait so that the same
+/// code produces the file and the live stream.
+pub trait Sink {
+    /// Registers a channel (and its schema) and returns its id.
+    fn channel(&mut self, spec: &ChannelSpec) -> Result<ChannelId, LogError>;
+    /// Writes one message on `channel` at `log_time` (nanoseconds of
+    /// simulation time); messages come in time order.
+    fn write(&mut self, channel: ChannelId, log_time: u64, data: &[u8]) -> Result<(), LogError>;
 }
 
 /// What a channel carries: the topic, the schema (name, encoding, text) and
@@ -32,6 +77,11 @@ pub struct ChannelSpec {
     pub schema: Vec<u8>,
     /// The message encoding (`json`, `protobuf`, …).
     pub message_encoding: String,
+    /// Whether each message states something that holds until the next one
+    /// (the world, the plan): a live view repeats the last one for viewers
+    /// that connect late. The file does not need it, since a viewer reads
+    /// it from the start.
+    pub latched: bool,
 }
 
 /// Where the finished file goes.
@@ -48,6 +98,8 @@ pub struct LogWriter {
     writer: Option<Writer<BufWriter<NamedTempFile>>>,
     target: Target,
     sequences: BTreeMap<u16, u32>,
+    /// Log time of the first message of the open chunk.
+    chunk_start: Option<u64>,
 }
 
 impl LogWriter {
@@ -85,7 +137,11 @@ impl LogWriter {
             .tempfile_in(&dir)
             .map_err(io)?;
         let options = WriteOptions::new()
-            .compression(None)
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(CHUNK_BYTES))
+            // One thread: the machine's cores are better spent elsewhere,
+            // and the output does not depend on how many there are.
+            .compression_threads(0)
             .profile("")
             .library(concat!("smcplan/", env!("CARGO_PKG_VERSION")));
         let writer = options
@@ -98,6 +154,7 @@ impl LogWriter {
             writer: Some(writer),
             target,
             sequences: BTreeMap::new(),
+            chunk_start: None,
         })
     }
 
@@ -119,43 +176,6 @@ impl LogWriter {
         self.writer
             .as_mut()
             .expect("the writer is open until finish")
-    }
-
-    /// Registers a channel (and its schema) and returns its id.
-    pub fn channel(&mut self, spec: &ChannelSpec) -> Result<ChannelId, LogError> {
-        let w = self.inner();
-        let schema = w.add_schema(&spec.schema_name, &spec.schema_encoding, &spec.schema);
-        let result = schema.and_then(|schema| {
-            w.add_channel(
-                schema,
-                &spec.topic,
-                &spec.message_encoding,
-                &BTreeMap::new(),
-            )
-        });
-        match result {
-            Ok(id) => Ok(ChannelId { id }),
-            Err(e) => Err(self.mcap_error(e)),
-        }
-    }
-
-    /// Writes one message on `channel` at `log_time` (nanoseconds of simulation time).
-    pub fn write(
-        &mut self,
-        channel: ChannelId,
-        log_time: u64,
-        data: &[u8],
-    ) -> Result<(), LogError> {
-        let seq = self.sequences.entry(channel.id).or_insert(0);
-        *seq += 1;
-        let header = MessageHeader {
-            channel_id: channel.id,
-            sequence: *seq,
-            log_time,
-            publish_time: log_time,
-        };
-        let r = self.inner().write_to_known_channel(&header, data);
-        r.map_err(|e| self.mcap_error(e))
     }
 
     /// Embeds a file as an attachment.
@@ -230,6 +250,49 @@ impl LogWriter {
                 Err(io(std::io::Error::other("too many logs of the same name")))
             }
         }
+    }
+}
+
+impl Sink for LogWriter {
+    fn channel(&mut self, spec: &ChannelSpec) -> Result<ChannelId, LogError> {
+        let w = self.inner();
+        let schema = w.add_schema(&spec.schema_name, &spec.schema_encoding, &spec.schema);
+        let result = schema.and_then(|schema| {
+            w.add_channel(
+                schema,
+                &spec.topic,
+                &spec.message_encoding,
+                &BTreeMap::new(),
+            )
+        });
+        match result {
+            Ok(id) => Ok(ChannelId { id }),
+            Err(e) => Err(self.mcap_error(e)),
+        }
+    }
+
+    fn write(&mut self, channel: ChannelId, log_time: u64, data: &[u8]) -> Result<(), LogError> {
+        // Close the chunk after CHUNK_SECONDS of log time: it goes to disk,
+        // where a killed process leaves it readable.
+        match self.chunk_start {
+            Some(start) if log_time >= start.saturating_add(CHUNK_SECONDS) => {
+                let r = self.inner().flush();
+                r.map_err(|e| self.mcap_error(e))?;
+                self.chunk_start = Some(log_time);
+            }
+            Some(_) => {}
+            None => self.chunk_start = Some(log_time),
+        }
+        let seq = self.sequences.entry(channel.id).or_insert(0);
+        *seq += 1;
+        let header = MessageHeader {
+            channel_id: channel.id,
+            sequence: *seq,
+            log_time,
+            publish_time: log_time,
+        };
+        let r = self.inner().write_to_known_channel(&header, data);
+        r.map_err(|e| self.mcap_error(e))
     }
 }
 
