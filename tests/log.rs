@@ -170,8 +170,12 @@ fn run_and_check_agree_and_the_file_has_what_the_run_wrote() {
     let summary = mcap::Summary::read(&bytes)
         .expect("a valid MCAP")
         .expect("with a summary");
+    // The robot state channels (the scene and plot channels are checked in tests/scene.rs).
     let mut topics = BTreeMap::new();
     for ch in summary.channels.values() {
+        if !ch.topic.ends_with("/state") {
+            continue;
+        }
         let schema = ch.schema.as_ref().expect("every channel has a schema");
         assert_eq!(schema.encoding, "jsonschema");
         assert_eq!(schema.name, "smcplan.RobotState");
@@ -194,7 +198,6 @@ fn run_and_check_agree_and_the_file_has_what_the_run_wrote() {
     for id in topics.values() {
         assert_eq!(stats.channel_message_counts[id], frames as u64);
     }
-    assert_eq!(stats.message_count, 2 * frames as u64);
     assert_eq!(
         stats.message_end_time, 2_500_000_000,
         "log time is simulation time"
@@ -228,6 +231,9 @@ fn run_and_check_agree_and_the_file_has_what_the_run_wrote() {
     let mut last = BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).expect("messages") {
         let m = m.expect("a message");
+        if !m.channel.topic.ends_with("/state") {
+            continue;
+        }
         let frame: Frame = serde_json::from_slice(&m.data).expect("a frame");
         assert_eq!(m.log_time, (frame.t * 1e9).round() as u64);
         let prev = last.insert(m.channel.topic.clone(), m.log_time);
@@ -280,7 +286,8 @@ fn noise_is_reported_and_the_log_agrees() {
 }
 
 /// Rewrites a log with the mcap crate: `keep_attachment` filters the
-/// attachments, `alter` may change each robot state message.
+/// attachments, `alter` may change each robot state message; the other
+/// channels are copied as they are.
 fn rewrite(
     from: &Path,
     to: &Path,
@@ -308,6 +315,10 @@ fn rewrite(
     }
     for m in mcap::MessageStream::new(&bytes).expect("messages") {
         let m = m.expect("message");
+        if !m.channel.topic.ends_with("/state") {
+            w.write(&m).expect("write");
+            continue;
+        }
         let mut frame: Frame = serde_json::from_slice(&m.data).expect("frame");
         alter(&m.channel.topic, &mut frame);
         let data = serde_json::to_vec(&frame).expect("json");
