@@ -154,7 +154,10 @@ fn a_client_on_loopback_receives_the_robot_transforms() {
             Ok(m) => m,
             Err(e) => {
                 let _ = child.kill();
-                panic!("reading from the server: {e} ({} transforms)", transforms.len());
+                panic!(
+                    "reading from the server: {e} ({} transforms)",
+                    transforms.len()
+                );
             }
         };
         match message {
@@ -163,7 +166,9 @@ fn a_client_on_loopback_receives_the_robot_transforms() {
                 // Channels are advertised as the run creates them.
                 let channels = v["channels"].as_array();
                 let tf = channels.and_then(|c| c.iter().find(|c| c["topic"] == "/tf"));
-                if let (Some(tf), "advertise", false) = (tf, v["op"].as_str().unwrap_or(""), subscribed) {
+                if let (Some(tf), "advertise", false) =
+                    (tf, v["op"].as_str().unwrap_or(""), subscribed)
+                {
                     assert_eq!(tf["schemaName"], "foxglove.FrameTransform");
                     assert_eq!(tf["encoding"], "protobuf");
                     let subscribe = serde_json::json!({

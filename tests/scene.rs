@@ -94,7 +94,11 @@ fn setup() -> Setup {
     let world_path = dir.path().join("corner.toml");
     std::fs::write(&world_path, WORLD).expect("write world");
     let world = World::from_file(&world_path).expect("world loads");
-    let r1 = robot_plan(&world, 0, &[[0.5, 1.5], [0.5, 2.3], [1.5, 2.6], [2.4, 2.75]]);
+    let r1 = robot_plan(
+        &world,
+        0,
+        &[[0.5, 1.5], [0.5, 2.3], [1.5, 2.6], [2.4, 2.75]],
+    );
     let r2 = robot_plan(&world, 1, &[[2.5, 0.5]; 4]);
     let plan = Plan {
         horizon: 4,
@@ -188,7 +192,11 @@ fn decode_all(bytes: &[u8]) -> BTreeMap<String, Vec<(u64, Vec<u8>)>> {
     let mut validators = BTreeMap::new();
     for m in mcap::MessageStream::new(bytes).expect("messages") {
         let m = m.expect("a message");
-        let schema = m.channel.schema.as_ref().expect("every channel has a schema");
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .expect("every channel has a schema");
         let row = row_of(&m.channel.topic);
         assert_eq!(schema.name, row.schema, "{}", m.channel.topic);
         assert_eq!(m.channel.message_encoding, row.encoding);
@@ -284,7 +292,13 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
     // The world: regions with labels, the obstacle, the cells.
     let world = SceneUpdate::decode(&messages["/scene/world"][0].1[..]).expect("scene");
     let ids: Vec<&str> = world.entities.iter().map(|e| e.id.as_str()).collect();
-    for id in ["workspace", "region/goal", "region/home", "obstacle/block", "cells"] {
+    for id in [
+        "workspace",
+        "region/goal",
+        "region/home",
+        "obstacle/block",
+        "cells",
+    ] {
         assert!(ids.contains(&id), "{id} in {ids:?}");
     }
     let goal = world
@@ -302,7 +316,11 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
         .expect("home");
     assert_ne!(home.triangles[0].color, goal.triangles[0].color);
     let loaded = World::from_file(&s.world).expect("world");
-    let cells = world.entities.iter().find(|e| e.id == "cells").expect("cells");
+    let cells = world
+        .entities
+        .iter()
+        .find(|e| e.id == "cells")
+        .expect("cells");
     let edges: usize = loaded.cells.iter().map(|c| c.polygon.vertices.len()).sum();
     assert_eq!(cells.lines[0].points.len(), 2 * edges);
 
@@ -311,17 +329,26 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
     assert_eq!(plan.entities.len(), 2);
     assert_eq!(plan.entities[0].spheres.len(), 5);
     assert_eq!(plan.entities[0].lines.len(), 2, "the path and the loop");
-    assert!(plan.entities[0].texts.iter().any(|t| t.text.contains("loop")));
+    assert!(plan.entities[0]
+        .texts
+        .iter()
+        .any(|t| t.text.contains("loop")));
 
     // The robots: the same colour as their plans; trails that grow.
     let first = SceneUpdate::decode(&messages["/scene/robots"][0].1[..]).expect("robots");
     let last = SceneUpdate::decode(&messages["/scene/robots"].last().expect("last").1[..])
         .expect("robots");
-    assert_eq!(first.entities[0].cubes[0].color, plan.entities[0].lines[0].color.map(|c| {
-        foxglove::schemas::Color { a: 1.0, ..c }
-    }));
+    assert_eq!(
+        first.entities[0].cubes[0].color,
+        plan.entities[0].lines[0]
+            .color
+            .map(|c| { foxglove::schemas::Color { a: 1.0, ..c } })
+    );
     assert!(last.entities[0].lines[0].points.len() > 10);
-    let end = last.entities[0].cubes[0].pose.as_ref().and_then(|p| p.position.as_ref());
+    let end = last.entities[0].cubes[0]
+        .pose
+        .as_ref()
+        .and_then(|p| p.position.as_ref());
     let end = end.expect("a position");
     assert!((end.x - 2.4).abs() < 0.05 && (end.y - 2.75).abs() < 0.05);
 
@@ -336,7 +363,10 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
     }
     assert_eq!(
         children,
-        BTreeMap::from([("robot/r1".to_string(), display), ("robot/r2".to_string(), display)])
+        BTreeMap::from([
+            ("robot/r1".to_string(), display),
+            ("robot/r2".to_string(), display)
+        ])
     );
 
     // /log: the solver line (no statistics for a plan from a file), regions, the verdict.
@@ -347,7 +377,10 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
     assert!(logs
         .iter()
         .any(|l| l.message.contains("no solver statistics")));
-    assert!(logs.iter().any(|l| l.message == "r1 enters goal"), "{logs:#?}");
+    assert!(
+        logs.iter().any(|l| l.message == "r1 enters goal"),
+        "{logs:#?}"
+    );
     let verdict = logs.last().expect("a verdict line");
     assert_eq!(verdict.level, Level::Info as i32);
     assert!(verdict.message.contains("SATISFIED"), "{}", verdict.message);
@@ -359,7 +392,10 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
         .collect();
     assert_eq!(metrics[0]["regions"], serde_json::json!(["home"]));
     assert_eq!(metrics[0]["region"], 2);
-    assert_eq!(metrics.last().expect("last")["regions"], serde_json::json!(["goal"]));
+    assert_eq!(
+        metrics.last().expect("last")["regions"],
+        serde_json::json!(["goal"])
+    );
     let props: serde_json::Value =
         serde_json::from_slice(&messages["/mission/propositions"][0].1).expect("json");
     let names: Vec<&str> = props["values"]
@@ -370,7 +406,13 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
         .collect();
     assert_eq!(
         names,
-        vec!["r1 in goal", "r2 in goal", "r1 in home", "r2 in home", "someone_home"]
+        vec![
+            "r1 in goal",
+            "r2 in goal",
+            "r1 in home",
+            "r2 in home",
+            "someone_home"
+        ]
     );
     assert_eq!(props["values"][4]["value"], 1);
 
@@ -394,7 +436,10 @@ fn violations_are_logged_when_they_happen() {
         .iter()
         .map(|(t, d)| (*t, FoxLog::decode(&d[..]).expect("log")))
         .collect();
-    let checks: Vec<&(u64, FoxLog)> = logs.iter().filter(|(_, l)| l.name == "smcplan.check").collect();
+    let checks: Vec<&(u64, FoxLog)> = logs
+        .iter()
+        .filter(|(_, l)| l.name == "smcplan.check")
+        .collect();
     assert_eq!(checks.len(), recorded.violations.len());
     for ((t, l), v) in checks.iter().zip(&recorded.violations) {
         let at = (v.start * 1e9).round() as u64;

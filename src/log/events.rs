@@ -146,11 +146,7 @@ pub fn events(run: &Run) -> Vec<Event> {
         };
         let message = match previous[i] {
             None if change.labels.is_empty() => format!("{} starts in no region", change.robot),
-            None => format!(
-                "{} starts in {}",
-                change.robot,
-                change.labels.join(", ")
-            ),
+            None => format!("{} starts in {}", change.robot, change.labels.join(", ")),
             Some(before) => {
                 let entered: Vec<&str> = change
                     .labels

@@ -181,7 +181,8 @@ impl Sink for LiveSink<'_> {
             self.last_repeat = log_time;
             for c in &self.channels {
                 if let Some(last) = &c.last {
-                    c.raw.log_with_meta(last, PartialMetadata::with_log_time(log_time));
+                    c.raw
+                        .log_with_meta(last, PartialMetadata::with_log_time(log_time));
                 }
             }
         }

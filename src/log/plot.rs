@@ -308,9 +308,7 @@ impl Recorder for Plots {
                 .map(|(pose, wall)| clearance(&poses[i], footprint, pose, &**wall))
                 .fold(f64::INFINITY, f64::min);
             let reference = frames[i].reference;
-            let error = (p[0] - reference[0])
-                .abs()
-                .max((p[1] - reference[1]).abs());
+            let error = (p[0] - reference[0]).abs().max((p[1] - reference[1]).abs());
             let message = json!({
                 "t": t,
                 "region": labels.first().map_or(0, |&k| k + 1),

@@ -42,10 +42,7 @@ impl Run<'_> {
 
     /// Simulation time of physics frame `f` (s).
     pub fn time(&self, f: usize) -> f64 {
-        self.execution
-            .robots
-            .first()
-            .map_or(0.0, |r| r.frames[f].t)
+        self.execution.robots.first().map_or(0.0, |r| r.frames[f].t)
     }
 
     /// Whether frame `f` is a display frame (see [`display_stride`]).

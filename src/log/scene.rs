@@ -57,8 +57,8 @@ pub type Rgb = [f64; 3];
 /// The one palette of a run's pictures (Tableau 10): colour `i` modulo 10.
 pub fn palette(i: usize) -> Rgb {
     const TABLEAU: [u32; 10] = [
-        0x4e79a7, 0xf28e2b, 0xe15759, 0x76b7b2, 0x59a14f, 0xedc948, 0xb07aa1, 0xff9da7,
-        0x9c755f, 0xbab0ac,
+        0x4e79a7, 0xf28e2b, 0xe15759, 0x76b7b2, 0x59a14f, 0xedc948, 0xb07aa1, 0xff9da7, 0x9c755f,
+        0xbab0ac,
     ];
     let c = TABLEAU[i % TABLEAU.len()];
     let byte = |shift: u32| f64::from((c >> shift) & 0xff) / 255.0;
@@ -397,9 +397,9 @@ impl Recorder for SceneRecorder {
             let frame = &trace.frames[f];
             let p = [frame.state[0], frame.state[1]];
             let trail = &mut self.trails[i];
-            let far = trail.last().is_none_or(|q| {
-                (p[0] - q[0]).abs().max((p[1] - q[1]).abs()) >= TRAIL_SPACING
-            });
+            let far = trail
+                .last()
+                .is_none_or(|q| (p[0] - q[0]).abs().max((p[1] - q[1]).abs()) >= TRAIL_SPACING);
             if far {
                 trail.push(p);
             }
