@@ -344,7 +344,9 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
             .color
             .map(|c| { foxglove::schemas::Color { a: 1.0, ..c } })
     );
-    assert!(last.entities[0].lines[0].points.len() > 10);
+    let trail = &last.entities[0].lines[0].points;
+    assert!(trail.len() >= 3, "{trail:?}");
+    assert!((trail[0].x - 0.5).abs() < 1e-9 && (trail[0].y - 1.5).abs() < 1e-9);
     let end = last.entities[0].cubes[0]
         .pose
         .as_ref()
@@ -419,6 +421,50 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
     // And `check` still reads the file.
     let log = Log::open(&path).expect("complete");
     assert!(log.verdict().expect("verdict").satisfied());
+}
+
+#[test]
+fn a_planned_run_logs_the_solver_progress() {
+    let s = setup();
+    let path = s.dir.path().join("planned.mcap");
+    let out = smcplan(
+        &[
+            "run",
+            s.world.to_str().expect("utf-8"),
+            "--log",
+            path.to_str().expect("utf-8"),
+        ],
+        s.dir.path(),
+    );
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&path).expect("the log");
+    let messages = decode_all(&bytes);
+    let solver: Vec<(u64, FoxLog)> = messages["/log"]
+        .iter()
+        .map(|(t, d)| (*t, FoxLog::decode(&d[..]).expect("log")))
+        .filter(|(_, l)| l.name == "smcplan.solver")
+        .collect();
+    let horizons: Vec<&str> = solver
+        .iter()
+        .map(|(_, l)| l.message.as_str())
+        .filter(|m| m.starts_with("horizon "))
+        .collect();
+    assert!(!horizons.is_empty(), "{solver:?}");
+    assert!(horizons
+        .iter()
+        .all(|m| m.contains("proposal(s) checked") && m.contains("certificate(s) learnt")));
+    assert!(
+        horizons.last().is_some_and(|m| m.contains("plan found")),
+        "{horizons:?}"
+    );
+    assert!(solver.iter().all(|(t, _)| *t == 0), "at time 0");
+    assert!(solver
+        .last()
+        .is_some_and(|(_, l)| l.message.starts_with("plan: horizon")));
 }
 
 #[test]

@@ -41,10 +41,14 @@ pub const ROBOTS_TOPIC: &str = "/scene/robots";
 pub const TF_TOPIC: &str = "/tf";
 /// The fixed frame every scene entity is drawn in.
 pub const WORLD_FRAME: &str = "world";
-/// A kept point of an executed trail is at least this far (m) from the one
-/// before it: the trail stays a faithful picture at a fraction of the
-/// points (the full-rate positions are on `/robots/<name>/state`).
-pub const TRAIL_SPACING: f64 = 0.02;
+/// An executed trail is simplified as it grows: it keeps a point only where
+/// the path since the last kept point strays more than this (m) from the
+/// straight segment, so the trail stays a faithful picture (within 5 mm) at a
+/// fraction of the points — it is repeated in every message. The full-rate
+/// positions are on `/robots/<name>/state`.
+pub const TRAIL_TOLERANCE: f64 = 0.005;
+/// At most this many display frames pass between two kept trail points.
+const TRAIL_RUN: usize = 300;
 
 /// The frame of robot `name` in `/tf`.
 pub fn robot_frame(name: &str) -> String {
@@ -363,8 +367,54 @@ pub struct SceneRecorder {
     plan: Option<ChannelId>,
     robots: Option<ChannelId>,
     tf: Option<ChannelId>,
-    /// The kept points of each robot's executed trail.
-    trails: Vec<Vec<[f64; 2]>>,
+    /// Each robot's executed trail.
+    trails: Vec<Trail>,
+}
+
+/// An executed trail, simplified as it grows (see [`TRAIL_TOLERANCE`]).
+#[derive(Debug, Default, Clone)]
+struct Trail {
+    kept: Vec<[f64; 2]>,
+    /// The positions since the last kept point.
+    since: Vec<[f64; 2]>,
+}
+
+/// Euclidean distance from `q` to the segment `a`–`b`.
+fn segment_distance(q: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let s = if len2 > 0.0 {
+        (((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (q[0] - a[0] - s * dx).hypot(q[1] - a[1] - s * dy)
+}
+
+impl Trail {
+    fn push(&mut self, p: [f64; 2]) {
+        let Some(&from) = self.kept.last() else {
+            self.kept.push(p);
+            return;
+        };
+        let straight = self.since.len() < TRAIL_RUN
+            && self
+                .since
+                .iter()
+                .all(|&q| segment_distance(q, from, p) <= TRAIL_TOLERANCE);
+        if !straight {
+            if let Some(&corner) = self.since.last() {
+                self.kept.push(corner);
+            }
+            self.since.clear();
+        }
+        self.since.push(p);
+    }
+
+    /// The trail's points up to the current position.
+    fn points(&self) -> impl Iterator<Item = [f64; 2]> + '_ {
+        self.kept.iter().chain(self.since.last()).copied()
+    }
 }
 
 impl Recorder for SceneRecorder {
@@ -373,7 +423,7 @@ impl Recorder for SceneRecorder {
         self.plan = Some(out.channel(&foxglove_channel::<SceneUpdate>(PLAN_TOPIC, true))?);
         self.robots = Some(out.channel(&foxglove_channel::<SceneUpdate>(ROBOTS_TOPIC, false))?);
         self.tf = Some(out.channel(&foxglove_channel::<FrameTransform>(TF_TOPIC, false))?);
-        self.trails = vec![vec![]; run.execution.robots.len()];
+        self.trails = vec![Trail::default(); run.execution.robots.len()];
         Ok(())
     }
 
@@ -396,17 +446,9 @@ impl Recorder for SceneRecorder {
         for (i, trace) in run.execution.robots.iter().enumerate() {
             let frame = &trace.frames[f];
             let p = [frame.state[0], frame.state[1]];
-            let trail = &mut self.trails[i];
-            let far = trail
-                .last()
-                .is_none_or(|q| (p[0] - q[0]).abs().max((p[1] - q[1]).abs()) >= TRAIL_SPACING);
-            if far {
-                trail.push(p);
-            }
-            let mut points: Vec<Point3> = trail.iter().map(|&q| point(q, Z_TRAIL)).collect();
-            if !far {
-                points.push(point(p, Z_TRAIL));
-            }
+            self.trails[i].push(p);
+            // Flat points (z = 0 costs no bytes in protobuf), lifted by the pose.
+            let points: Vec<Point3> = self.trails[i].points().map(|q| point(q, 0.0)).collect();
             let rgb = robot_colour(i);
             let half = run.world.robots[i].footprint;
             let mut e = entity(format!("robot/{}", trace.name), ns);
@@ -419,12 +461,14 @@ impl Recorder for SceneRecorder {
                 }),
                 color: colour(rgb, 1.0),
             });
-            e.lines.push(line(
+            let mut trail = line(
                 line_primitive::Type::LineStrip,
                 points,
                 0.02,
                 colour(rgb, 0.8),
-            ));
+            );
+            trail.pose = pose_at([0.0, 0.0], Z_TRAIL);
+            e.lines.push(trail);
             e.spheres.push(sphere(
                 frame.reference,
                 ROBOT_HEIGHT,
@@ -465,6 +509,19 @@ impl Recorder for SceneRecorder {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn trails_keep_the_corners_only() {
+        let mut trail = Trail::default();
+        for i in 0..=100 {
+            trail.push([f64::from(i) * 0.01, 0.0]);
+        }
+        for i in 1..=100 {
+            trail.push([1.0, f64::from(i) * 0.01]);
+        }
+        let points: Vec<[f64; 2]> = trail.points().collect();
+        assert_eq!(points, vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]);
+    }
 
     #[test]
     fn robots_and_regions_take_different_colours() {

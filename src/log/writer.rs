@@ -15,7 +15,7 @@
 //! statistics) lets Foxglove seek in a finished file.
 //!
 //! [`Sink`] is what the channel groups write to: a [`LogWriter`], or the live
-//! view's server ([`super::live`], with the `live` feature).
+//! view's server (module `live`, with the `live` feature).
 
 use super::LogError;
 use mcap::records::{MessageHeader, Metadata};
