@@ -41,13 +41,14 @@ pub struct ChannelId {
 }
 
 impl ChannelId {
-    /// A channel id of a sink that numbers its channels itself.
-    pub(crate) fn new(id: u16) -> ChannelId {
+    /// A channel id of a [`Sink`] that numbers its channels itself (the
+    /// live view; a test double).
+    pub fn new(id: u16) -> ChannelId {
         ChannelId { id }
     }
 
     /// The number the sink gave the channel.
-    pub(crate) fn index(self) -> u16 {
+    pub fn index(self) -> u16 {
         self.id
     }
 }
