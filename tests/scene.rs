@@ -562,3 +562,54 @@ fn a_log_being_written_already_has_its_closed_chunks_on_disk() {
     w.finish().expect("finish");
     assert!(target.exists() && !part[0].exists());
 }
+
+#[test]
+fn the_shipped_layout_is_wired_to_the_documented_topics() {
+    let text = include_str!("../logs/foxglove-layout.json");
+    let layout: serde_json::Value = serde_json::from_str(text).expect("the layout is JSON");
+    let panels = layout["configById"].as_object().expect("panels");
+    let kinds: Vec<&str> = panels
+        .keys()
+        .map(|k| k.split('!').next().expect("a kind"))
+        .collect();
+    for kind in ["3D", "Plot", "RosOut"] {
+        assert!(kinds.contains(&kind), "a {kind} panel in {kinds:?}");
+    }
+    let schemas = [
+        (
+            "/robots/<robot>/metrics",
+            smcplan::log::plot::metrics_schema(),
+        ),
+        ("/pairs/<a>/<b>", smcplan::log::plot::pair_schema()),
+        (
+            "/mission/propositions",
+            smcplan::log::plot::propositions_schema(),
+        ),
+    ];
+    for (id, panel) in panels {
+        if id.starts_with("3D!") {
+            let camera = &panel["cameraState"];
+            assert_eq!(camera["phi"], 0, "seen from above");
+            for topic in panel["topics"].as_object().expect("topics").keys() {
+                assert_eq!(row_of(topic).schema, "foxglove.SceneUpdate", "{topic}");
+            }
+        } else if id.starts_with("RosOut!") {
+            assert_eq!(panel["topicToRender"], "/log");
+        } else if id.starts_with("Plot!") {
+            for path in panel["paths"].as_array().expect("paths") {
+                let value = path["value"].as_str().expect("a message path");
+                let (topic, field) = value.split_once('.').expect("topic.field");
+                let row = row_of(topic);
+                let (_, schema) = schemas
+                    .iter()
+                    .find(|(t, _)| *t == row.topic)
+                    .unwrap_or_else(|| panic!("{value} is not on a plot channel"));
+                let first = field.split(['.', '[']).next().expect("a field");
+                assert!(
+                    schema["properties"].get(first).is_some(),
+                    "{value}: no field {first}"
+                );
+            }
+        }
+    }
+}
