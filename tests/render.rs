@@ -37,6 +37,7 @@ fn log_path() -> &'static Path {
             plan: &plan,
             execution: &execution,
             verdict: &v,
+            stats: None,
         };
         write_run(&run, Some(&path), None).expect("the log is written");
         path

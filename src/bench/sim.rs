@@ -78,6 +78,7 @@ pub fn measure(world: &World, timeout: Duration, repeat: usize) -> Result<SimRow
         ..PlanOptions::default()
     };
     let solved = smcplan::plan(world, &options).map_err(|e| e.to_string())?;
+    let stats = solved.stats;
     let plan = match solved.outcome {
         Outcome::Sat(plan) => plan,
         Outcome::Unsat => return Err("no plan (unsat): nothing to execute".into()),
@@ -98,6 +99,7 @@ pub fn measure(world: &World, timeout: Duration, repeat: usize) -> Result<SimRow
             plan: &plan,
             execution: &execution,
             verdict: &verdict,
+            stats: Some(&stats),
         };
         let t0 = Instant::now();
         write_run(&run, Some(&log_path), None).map_err(|e| e.to_string())?;
