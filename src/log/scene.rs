@@ -16,9 +16,10 @@
 //!   message per robot): `world` → `robot/<name>`, so that a 3D panel can
 //!   follow one robot.
 //!
-//! Colours come from one palette ([`palette`]): robots take it from the
-//! start ([`robot_colour`]), regions from the end ([`region_colour`]), and
-//! every channel (and the plot legend order) uses the same indices.
+//! Colours come from the figures' palette ([`crate::render::robot_colour`],
+//! [`crate::render::region_colour`]): strong colours for robots, soft ones
+//! for regions, and every channel (and the plot legend order) uses the same
+//! indices.
 
 use super::record::{log_time, Recorder, Run};
 use super::writer::{ChannelId, ChannelSpec, Sink};
@@ -58,26 +59,22 @@ pub fn robot_frame(name: &str) -> String {
 /// An RGB colour, components in 0..=1.
 pub type Rgb = [f64; 3];
 
-/// The one palette of a run's pictures (Tableau 10): colour `i` modulo 10.
-pub fn palette(i: usize) -> Rgb {
-    const TABLEAU: [u32; 10] = [
-        0x4e79a7, 0xf28e2b, 0xe15759, 0x76b7b2, 0x59a14f, 0xedc948, 0xb07aa1, 0xff9da7, 0x9c755f,
-        0xbab0ac,
-    ];
-    let c = TABLEAU[i % TABLEAU.len()];
-    let byte = |shift: u32| f64::from((c >> shift) & 0xff) / 255.0;
-    [byte(16), byte(8), byte(0)]
+/// An sRGB byte triple as components in 0..=1.
+fn unit(c: [u8; 3]) -> Rgb {
+    c.map(|b| f64::from(b) / 255.0)
 }
 
-/// Robot `i`'s colour (index in world order): the palette from its start.
+/// Robot `i`'s colour (index in world order): the figures' colour
+/// ([`crate::render::robot_colour`]), so that a robot looks the same in
+/// Foxglove and in `smcplan render`.
 pub fn robot_colour(i: usize) -> Rgb {
-    palette(i)
+    unit(crate::render::robot_colour(i))
 }
 
-/// Region `k`'s colour (index in world order): the palette from its end,
-/// so that with up to five robots and five regions no two share a colour.
+/// Region `k`'s colour (index in world order): the figures' colour
+/// ([`crate::render::region_colour`]), never one of the robots'.
 pub fn region_colour(k: usize) -> Rgb {
-    palette(9 - k % 10)
+    unit(crate::render::region_colour(k))
 }
 
 fn colour(rgb: Rgb, a: f64) -> Option<Color> {
@@ -525,12 +522,12 @@ mod tests {
 
     #[test]
     fn robots_and_regions_take_different_colours() {
-        let robots: Vec<Rgb> = (0..5).map(robot_colour).collect();
-        let regions: Vec<Rgb> = (0..5).map(region_colour).collect();
+        let robots: Vec<Rgb> = (0..8).map(robot_colour).collect();
+        let regions: Vec<Rgb> = (0..8).map(region_colour).collect();
         for r in &robots {
             assert!(!regions.contains(r), "{r:?}");
         }
-        assert_eq!(region_colour(0), palette(9));
-        assert_eq!(region_colour(10), region_colour(0));
+        assert_eq!(robot_colour(1), unit(crate::render::robot_colour(1)));
+        assert_eq!(region_colour(8), region_colour(0));
     }
 }
