@@ -609,6 +609,18 @@ fn the_shipped_layout_is_wired_to_the_documented_topics() {
                     schema["properties"].get(first).is_some(),
                     "{value}: no field {first}"
                 );
+                // A robot's series has the robot's colour, as in the scene and the figures.
+                if let Some(name) = topic
+                    .strip_prefix("/robots/")
+                    .and_then(|t| t.split('/').next())
+                {
+                    let i: usize = name
+                        .trim_start_matches('r')
+                        .parse()
+                        .expect("robots r1, r2, …");
+                    let [r, g, b] = smcplan::render::robot_colour(i - 1);
+                    assert_eq!(path["color"], format!("#{r:02x}{g:02x}{b:02x}"), "{value}");
+                }
             }
         }
     }
