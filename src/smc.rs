@@ -83,6 +83,9 @@ pub struct Stats {
     pub mean_certificate_size: f64,
     /// One-literal cuts from the earliest-arrival tests.
     pub reachability_cuts: usize,
+    /// Earlier copies of start-dependent certificates blocked without an LP
+    /// (robots that start at rest could wait and meet the certificate).
+    pub earlier_copies: usize,
     /// Seconds in the SAT solver.
     pub sat_seconds: f64,
     /// Seconds in convex programs (proposals, certificates and cuts).
@@ -402,6 +405,37 @@ impl Search<'_, '_> {
     /// Learns why the guards `set` (indices into `guards`), over `robots`, are
     /// infeasible: a certificate, blocked at every time shift and for every
     /// like robot when it does not depend on the start state.
+    /// Blocks every earlier copy of a start-dependent certificate, when the
+    /// robots it involves start at rest: a plan that met the copy `s` steps
+    /// earlier would, by waiting `s` steps at the start, meet the
+    /// certificate itself, which is infeasible. No LP is needed. Returns how
+    /// many copies were blocked.
+    fn block_earlier_copies(&mut self, cert: &[Guard]) -> usize {
+        let world = self.world;
+        let at_rest = (0..world.robots.len())
+            .filter(|&i| cert.iter().any(|g| g.involves(i)))
+            .all(|i| convex::starts_at_rest(world, i));
+        let has_loop = cert.iter().any(|g| matches!(g, Guard::LoopClosure { .. }));
+        if !at_rest || has_loop {
+            return 0;
+        }
+        let first = cert.iter().map(Guard::time).min().unwrap_or(0);
+        let mut blocked = 0;
+        for s in 1..=first {
+            let lits: Option<Vec<varisat::Lit>> = cert
+                .iter()
+                .map(|g| self.enc.guard_literal(&g.shifted_back(s)))
+                .collect();
+            // A guard without a literal at that time cannot be proposed there.
+            if let Some(lits) = lits {
+                self.enc.block(&lits);
+                blocked += 1;
+            }
+        }
+        self.stats.earlier_copies += blocked;
+        blocked
+    }
+
     fn learn(
         &mut self,
         l: usize,
@@ -430,6 +464,7 @@ impl Search<'_, '_> {
         } else {
             let lits: Vec<_> = cert.iter().map(|&g| guard_lits[g].0).collect();
             self.enc.block(&lits);
+            self.block_earlier_copies(&cert_guards);
             if convex::loop_pattern_holds(world, &cert_guards, &mut self.convex) {
                 shift_invariant = true;
                 self.stats.shift_invariant_certificates += 1;

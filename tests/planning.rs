@@ -750,7 +750,33 @@ fn certificates_are_sound(file: &str) {
             guards_infeasible(&world, guards, false, &mut Default::default()),
             "{file}: certificate {n} is feasible on its own: {guards:?}"
         );
+        let with_loop = guards
+            .iter()
+            .any(|g| matches!(g, Guard::LoopClosure { .. }));
         if !learnt.shift_invariant {
+            // The planner also blocks every earlier copy of a start-dependent
+            // certificate (the robots start at rest, so they could wait):
+            // each copy must be infeasible too.
+            if !with_loop {
+                let first = guards.iter().map(guard_time).min().unwrap_or(0);
+                let same: Vec<usize> = (0..world.robots.len()).collect();
+                for to in 0..first {
+                    let copy: Vec<Guard> =
+                        guards.iter().map(|g| moved(g, first, to, &same)).collect();
+                    // A passage into step 0 does not exist; the planner skips such copies.
+                    if copy
+                        .iter()
+                        .any(|g| matches!(g, Guard::Passage { t: 0, .. }))
+                    {
+                        continue;
+                    }
+                    assert!(
+                        guards_infeasible(&world, &copy, false, &mut Default::default()),
+                        "{file}: start-dependent certificate {n} {guards:?} is feasible earlier, as {copy:?}"
+                    );
+                    shifted_checks += 1;
+                }
+            }
             continue;
         }
         if guards
