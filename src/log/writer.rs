@@ -143,6 +143,10 @@ impl LogWriter {
             // One thread: the machine's cores are better spent elsewhere,
             // and the output does not depend on how many there are.
             .compression_threads(0)
+            // zstd level 1 rather than the crate's default: `run --plan` of
+            // fig1-team-4 took 0.50 s instead of 0.55 s, and its log came
+            // out at 10.0 MB instead of 10.3 MB.
+            .compression_level(1)
             .profile("")
             .library(concat!("smcplan/", env!("CARGO_PKG_VERSION")));
         let writer = options

@@ -387,9 +387,12 @@ impl<'w> Monitor<'w> {
                     }
                 }
             }
-            // Labels.
-            let labels = self.world.labels_at(p);
-            if self.labels[i].as_ref() != Some(&labels) {
+            // Labels: compared in place, copied only when they change.
+            let unchanged = self.labels[i]
+                .as_ref()
+                .is_some_and(|old| old.iter().copied().eq(self.world.regions_at(p)));
+            if !unchanged {
+                let labels = self.world.labels_at(p);
                 self.label_changes.push(LabelChange {
                     robot: robot.name.clone(),
                     time: t,

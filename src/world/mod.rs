@@ -232,9 +232,13 @@ impl World {
     /// Indices of the regions whose polygon contains `p` (closed, tolerance
     /// 1e-9), from the region polygons themselves.
     pub fn labels_at(&self, p: [f64; 2]) -> Vec<usize> {
-        (0..self.regions.len())
-            .filter(|&k| self.regions[k].polygon.contains(p, 1e-9))
-            .collect()
+        self.regions_at(p).collect()
+    }
+
+    /// [`World::labels_at`] without collecting, for callers that test every
+    /// physics step and only keep the labels when they change.
+    pub fn regions_at(&self, p: [f64; 2]) -> impl Iterator<Item = usize> + '_ {
+        (0..self.regions.len()).filter(move |&k| self.regions[k].polygon.contains(p, 1e-9))
     }
 
     /// The first obstacle whose interior contains `p` (by more than 1e-9).
