@@ -1,8 +1,9 @@
 //! Run logs: what `smcplan run` writes (read back with the `mcap` crate),
 //! and `smcplan check` on good, altered, damaged and foreign files.
 
+mod common;
+use common::robot_plan;
 use smcplan::log::{Log, PLAN_ATTACHMENT, RUN_METADATA, VERDICT_METADATA, WORLD_ATTACHMENT};
-use smcplan::plan::RobotPlan;
 use smcplan::sim::Frame;
 use smcplan::{Plan, World};
 use std::borrow::Cow;
@@ -41,36 +42,6 @@ x_max = 1.0
 epsilon = 0.2
 formula = "F (r1 in goal) & G !(r2 in goal)"
 "#;
-
-/// One robot's path through `points`, then at rest (the loop).
-fn robot_plan(world: &World, robot: usize, points: &[[f64; 2]]) -> RobotPlan {
-    let dt = world.robots[robot].dt;
-    let mut points = points.to_vec();
-    points.push(*points.last().expect("a point"));
-    RobotPlan {
-        name: world.robots[robot].name.clone(),
-        states: points.iter().map(|p| p.to_vec()).collect(),
-        inputs: points
-            .windows(2)
-            .map(|w| vec![(w[1][0] - w[0][0]) / dt, (w[1][1] - w[0][1]) / dt])
-            .collect(),
-        positions: points.clone(),
-        cells: points
-            .iter()
-            .map(|&p| world.cell_at(p).expect("free space"))
-            .collect(),
-        labels: points
-            .iter()
-            .map(|&p| {
-                world
-                    .labels_at(p)
-                    .iter()
-                    .map(|&r| world.regions[r].name.clone())
-                    .collect()
-            })
-            .collect(),
-    }
-}
 
 /// A safe plan: r1 goes up, then east into the goal; r2 waits.
 fn safe_plan(world: &World) -> Plan {

@@ -4,12 +4,13 @@
 //! `smcplan::log::TOPICS` say, and a log cut at half its length still
 //! yielding its completed chunks.
 
+mod common;
+use common::robot_plan;
 use foxglove::schemas::{log::Level, FrameTransform, Log as FoxLog, SceneUpdate};
 use prost::Message as _;
 use smcplan::log::record::display_stride;
 use smcplan::log::writer::{ChannelSpec, LogWriter, Sink, CHUNK_SECONDS};
 use smcplan::log::{Log, TopicDoc, TOPICS};
-use smcplan::plan::RobotPlan;
 use smcplan::{Plan, World};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -53,35 +54,6 @@ formula = "F (r1 in goal) & G !(r2 in goal) & G (someone_home | !someone_home)"
 [mission.propositions]
 someone_home = "r1 in home | r2 in home"
 "#;
-
-fn robot_plan(world: &World, robot: usize, points: &[[f64; 2]]) -> RobotPlan {
-    let dt = world.robots[robot].dt;
-    let mut points = points.to_vec();
-    points.push(*points.last().expect("a point"));
-    RobotPlan {
-        name: world.robots[robot].name.clone(),
-        states: points.iter().map(|p| p.to_vec()).collect(),
-        inputs: points
-            .windows(2)
-            .map(|w| vec![(w[1][0] - w[0][0]) / dt, (w[1][1] - w[0][1]) / dt])
-            .collect(),
-        positions: points.clone(),
-        cells: points
-            .iter()
-            .map(|&p| world.cell_at(p).expect("free space"))
-            .collect(),
-        labels: points
-            .iter()
-            .map(|&p| {
-                world
-                    .labels_at(p)
-                    .iter()
-                    .map(|&r| world.regions[r].name.clone())
-                    .collect()
-            })
-            .collect(),
-    }
-}
 
 struct Setup {
     dir: tempfile::TempDir,

@@ -1,0 +1,37 @@
+//! Helpers shared by the integration tests (each test file that needs them
+//! says `mod common;`).
+
+use smcplan::plan::RobotPlan;
+use smcplan::World;
+
+/// A hand-made plan for robot `robot` of a single-integrator world: straight
+/// moves through `points` (one per sample), then at rest at the last point
+/// (the loop); cells and labels computed from the world.
+pub fn robot_plan(world: &World, robot: usize, points: &[[f64; 2]]) -> RobotPlan {
+    let dt = world.robots[robot].dt;
+    let mut points = points.to_vec();
+    points.push(*points.last().expect("a point"));
+    RobotPlan {
+        name: world.robots[robot].name.clone(),
+        states: points.iter().map(|p| p.to_vec()).collect(),
+        inputs: points
+            .windows(2)
+            .map(|w| vec![(w[1][0] - w[0][0]) / dt, (w[1][1] - w[0][1]) / dt])
+            .collect(),
+        positions: points.clone(),
+        cells: points
+            .iter()
+            .map(|&p| world.cell_at(p).expect("free space"))
+            .collect(),
+        labels: points
+            .iter()
+            .map(|&p| {
+                world
+                    .labels_at(p)
+                    .iter()
+                    .map(|&r| world.regions[r].name.clone())
+                    .collect()
+            })
+            .collect(),
+    }
+}
