@@ -106,7 +106,11 @@ pub struct EncodingSize {
 
 /// Scores of the four separation literals [x+, x−, y+, y−] of a pair of robots
 /// (a < b) at a step, keyed by (a, b, t): higher is preferred.
-pub type SeparationHints = HashMap<(usize, usize, usize), [f64; 4]>;
+///
+/// Ordered, so that the assumptions built from it, and with them the search,
+/// are the same on every run (a `HashMap`'s order changes from process to
+/// process, and cross-4 took 142 to 214 iterations depending on it).
+pub type SeparationHints = std::collections::BTreeMap<(usize, usize, usize), [f64; 4]>;
 
 /// The per-horizon part: activation literal and loop selectors.
 struct HorizonPart {

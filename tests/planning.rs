@@ -857,3 +857,25 @@ fn certificates_are_sound_fig1_reach_avoid() {
 fn certificates_are_sound_cross_2() {
     certificates_are_sound("cross-2.toml");
 }
+
+/// The search is the same on every run: the same proposals, certificates and
+/// plan (it once depended on a `HashMap`'s per-instance order).
+#[test]
+fn planning_is_deterministic() {
+    let world = load("cross-2.toml");
+    let run = || smcplan::plan(&world, &PlanOptions::default()).expect("cross-2 plans");
+    let (first, second) = (run(), run());
+    let effort = |s: &Solved| {
+        (
+            s.stats.iterations,
+            s.stats.certificates,
+            s.stats.lp_solves,
+            s.stats.horizon,
+        )
+    };
+    assert_eq!(effort(&first), effort(&second));
+    match (&first.outcome, &second.outcome) {
+        (Outcome::Sat(a), Outcome::Sat(b)) => assert_eq!(a.robots, b.robots),
+        other => panic!("cross-2 is sat twice, got {other:?}"),
+    }
+}
