@@ -3,6 +3,8 @@
 //! run still writes its log; without it, `--live` is refused with a message
 //! saying how to rebuild. Every wait is bounded.
 
+mod common;
+use common::robot_plan;
 use std::path::Path;
 use std::process::Command;
 
@@ -34,29 +36,8 @@ fn write_plan(dir: &Path) -> std::path::PathBuf {
         horizon: 4,
         loop_start: Some(4),
         dt: 0.5,
-        robots: vec![smcplan::plan::RobotPlan {
-            name: "r1".into(),
-            states: points.iter().map(|p| p.to_vec()).collect(),
-            inputs: points
-                .windows(2)
-                .map(|w| vec![(w[1][0] - w[0][0]) / 0.5, (w[1][1] - w[0][1]) / 0.5])
-                .collect(),
-            positions: points.to_vec(),
-            cells: points
-                .iter()
-                .map(|&p| world.cell_at(p).expect("free"))
-                .collect(),
-            labels: points
-                .iter()
-                .map(|&p| {
-                    world
-                        .labels_at(p)
-                        .iter()
-                        .map(|&r| world.regions[r].name.clone())
-                        .collect()
-                })
-                .collect(),
-        }],
+        // robot_plan adds the resting last sample (the loop) itself.
+        robots: vec![robot_plan(&world, 0, &points[..4])],
     };
     smcplan::plan::verify(&world, &plan).expect("a valid plan");
     let path = dir.join("plan.json");
