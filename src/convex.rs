@@ -609,19 +609,36 @@ fn infeasible_on(
     !matches!(solve(world, &query, stats), LpOutcome::Feasible(_))
 }
 
+/// A certificate: guards infeasible together, small enough to block many plans.
+#[derive(Debug, Clone)]
+pub struct Certificate {
+    /// The guards (indices into the proposal's guards), sorted.
+    pub set: Vec<usize>,
+    /// When the set was found infeasible from any state reachable after the
+    /// run-in: the set shifted to start at step 0, blockable at every time
+    /// shift (see [`shift_invariant_pattern`]).
+    pub pattern: Option<Vec<Guard>>,
+}
+
 /// Given guards `set` (indices into `guards`) that are infeasible together
 /// over `robots`, returns a small subset that is still infeasible: an
 /// irreducible set, found by the shortest infeasible window of time, the
 /// Farkas ray's support and a deletion filter. (The caller decomposes by
 /// robot first: a robot's own guards, over that robot alone.) `None` when
 /// no subset could be confirmed infeasible on its own (numerical trouble).
+///
+/// Windows are first tried from a free start after the run-in: such a
+/// window is a shift-invariant certificate at once, and its programs span
+/// the window and the run-in rather than the whole prefix. Only when no
+/// window ending at the infeasible prefix's last step is infeasible from a
+/// free start is the window searched from the plan's own start.
 pub fn certificate(
     world: &World,
     guards: &[Guard],
     set: Vec<usize>,
     robots: Vec<usize>,
     stats: &mut ConvexStats,
-) -> Option<Vec<usize>> {
+) -> Option<Certificate> {
     let horizon_of = |set: &[usize]| set.iter().map(|&g| guards[g].time()).max().unwrap_or(0);
     // 2. The shortest infeasible window of steps: first the last step kept
     // (infeasibility grows with it: a longer prefix only adds rows), then the
@@ -643,6 +660,16 @@ pub fn certificate(
         }
     }
     let last = hi;
+    // Free-start windows pay where the run-in is short against the prefix
+    // (a dwell of several samples) and for one robot: at dwell 1 the run-in
+    // alone is as long as most prefixes, and for pairs they steered the
+    // search into more iterations (cross N = 4, dwell 4: 44 → 58).
+    let free_pays = robots.len() == 1 && 2 * run_in_steps(world) <= last;
+    if free_pays {
+        if let Some(found) = free_window(world, guards, &within(&set, 0, last), last, stats) {
+            return Some(found);
+        }
+    }
     let (mut lo, mut hi) = (0usize, last); // window [lo, last] infeasible; try later starts
     while lo < hi {
         let mid = (lo + hi).div_ceil(2);
@@ -707,7 +734,96 @@ pub fn certificate(
         }
     }
     set.sort_unstable();
-    confirmed.then_some(set)
+    if !confirmed {
+        return None;
+    }
+    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    let pattern = shift_invariant_pattern(world, &chosen, stats);
+    Some(Certificate { set, pattern })
+}
+
+/// The shortest window of `prefix` (guards up to step `last`, infeasible
+/// together) that ends at `last` and is infeasible from a free start after
+/// the run-in, shrunk by a deletion filter under the same test; `None` when
+/// even the whole prefix needs the plan's own start. Windows grow 1, 2, 4, …
+/// steps back from `last`, and the shortest is then bisected: the programs
+/// stay as short as the certificate.
+fn free_window(
+    world: &World,
+    guards: &[Guard],
+    prefix: &[usize],
+    last: usize,
+    stats: &mut ConvexStats,
+) -> Option<Certificate> {
+    if prefix
+        .iter()
+        .any(|&g| matches!(guards[g], Guard::LoopClosure { .. }))
+    {
+        return None;
+    }
+    let window = |steps: usize| -> Vec<usize> {
+        let from = (last + 1).saturating_sub(steps);
+        prefix
+            .iter()
+            .copied()
+            .filter(|&g| guards[g].time() >= from)
+            .collect()
+    };
+    let free = |set: &[usize], stats: &mut ConvexStats| -> Option<Vec<Guard>> {
+        if set.is_empty() {
+            return None;
+        }
+        let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+        shift_invariant_pattern(world, &chosen, stats)
+    };
+    // Galloping: the first window size that is infeasible, and the last one that was not.
+    let (mut feasible, mut infeasible) = (0usize, None);
+    let mut steps = 1;
+    loop {
+        let set = window(steps);
+        // Sizes that add no guard need no program.
+        if set.len() > window(feasible).len() {
+            if free(&set, stats).is_some() {
+                infeasible = Some(steps);
+                break;
+            }
+            feasible = steps;
+        }
+        if steps > last {
+            break;
+        }
+        steps *= 2;
+    }
+    let mut hi = infeasible?;
+    while feasible + 1 < hi {
+        let mid = (feasible + hi) / 2;
+        if window(mid).len() > window(feasible).len() && free(&window(mid), stats).is_some() {
+            hi = mid;
+        } else {
+            feasible = mid;
+        }
+    }
+    let mut set = window(hi);
+    // Deletion filter under the free-start test, latest steps first.
+    set.sort_by_key(|&g| std::cmp::Reverse(guards[g].time()));
+    let mut i = 0;
+    while i < set.len() && set.len() > 1 {
+        let mut trial = set.clone();
+        trial.remove(i);
+        if free(&trial, stats).is_some() {
+            set = trial;
+        } else {
+            i += 1;
+        }
+    }
+    set.sort_unstable();
+    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    let first = chosen.iter().map(Guard::time).min()?;
+    let pattern = chosen.iter().map(|g| g.shifted_back(first)).collect();
+    Some(Certificate {
+        set,
+        pattern: Some(pattern),
+    })
 }
 
 /// Extra separation the plan keeps beyond ε, in metres: between two samples

@@ -225,6 +225,14 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         search.stats.horizon = l;
         search.enc.add_horizon(l);
         cuts.extend_to(l, &mut search.enc, &mut search.convex, &mut search.stats);
+        // Shortest loop first: while the SAT solver can close the lasso on
+        // its last step (the robots hold still, or circle within one step),
+        // it is asked for such a plan, which the dynamics meet far more often
+        // than a long cycle through several cells. Only the order of
+        // proposals changes, not the answer.
+        let mut short_loop = search
+            .enc
+            .guard_literal(&Guard::LoopClosure { horizon: l, k: l });
         loop {
             if let Some(reason) = stopped(&search.stats) {
                 outcome = Outcome::Unknown { reason };
@@ -232,10 +240,22 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 break 'horizons;
             }
             let t0 = Instant::now();
-            let proposal = search
-                .enc
-                .solve(l, &[], &SeparationHints::new())
-                .map_err(PlanError::Internal)?;
+            let mut proposal = None;
+            if let Some(lit) = short_loop {
+                proposal = search
+                    .enc
+                    .solve(l, &[lit], &SeparationHints::new())
+                    .map_err(PlanError::Internal)?;
+                if proposal.is_none() {
+                    short_loop = None;
+                }
+            }
+            if proposal.is_none() {
+                proposal = search
+                    .enc
+                    .solve(l, &[], &SeparationHints::new())
+                    .map_err(PlanError::Internal)?;
+            }
             sat_time += t0.elapsed();
             let Some(mut guard_lits) = proposal else {
                 continue 'horizons;
@@ -454,15 +474,13 @@ impl Search<'_, '_> {
             self.enc.block(&lits);
             return;
         };
-        let cert_guards: Vec<Guard> = cert.iter().map(|&g| guards[g]).collect();
-        if let Some(pattern) =
-            convex::shift_invariant_pattern(world, &cert_guards, &mut self.convex)
-        {
+        let cert_guards: Vec<Guard> = cert.set.iter().map(|&g| guards[g]).collect();
+        if let Some(pattern) = cert.pattern {
             shift_invariant = true;
             self.stats.shift_invariant_certificates += 1;
             self.enc.add_pattern(pattern);
         } else {
-            let lits: Vec<_> = cert.iter().map(|&g| guard_lits[g].0).collect();
+            let lits: Vec<_> = cert.set.iter().map(|&g| guard_lits[g].0).collect();
             self.enc.block(&lits);
             self.block_earlier_copies(&cert_guards);
             if convex::loop_pattern_holds(world, &cert_guards, &mut self.convex) {
@@ -481,8 +499,8 @@ impl Search<'_, '_> {
             });
         }
         self.stats.certificates += 1;
-        self.size_sum += cert.len();
-        self.fraction_sum += cert.len() as f64 / guards.len().max(1) as f64;
+        self.size_sum += cert.set.len();
+        self.fraction_sum += cert.set.len() as f64 / guards.len().max(1) as f64;
     }
 }
 

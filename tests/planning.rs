@@ -879,3 +879,29 @@ fn planning_is_deterministic() {
         other => panic!("cross-2 is sat twice, got {other:?}"),
     }
 }
+
+/// The search asks first for a lasso that closes on its last step (the robot
+/// holds still at the end). That is an order of proposals, not a constraint:
+/// a reach mission ends holding still, and a patrol, which needs a longer
+/// cycle, still gets its plan (it would be unsat if the short loop were imposed).
+#[test]
+fn the_shortest_loop_is_preferred_not_imposed() {
+    let reach = strip_world("F (r1 in c)");
+    let solved = smcplan::plan(&reach, &PlanOptions::default()).expect("the strip plans");
+    let Outcome::Sat(plan) = &solved.outcome else {
+        panic!("`F (r1 in c)`: {:?}", solved.outcome)
+    };
+    // Dwell 1: the loop to the last step starts again at the last sample.
+    assert_eq!(plan.loop_start, Some(plan.horizon), "{plan:?}");
+    let patrol = strip_world("G F (r1 in a) & G F (r1 in c)");
+    let solved = smcplan::plan(&patrol, &PlanOptions::default()).expect("the strip plans");
+    let Outcome::Sat(plan) = &solved.outcome else {
+        panic!("the patrol: {:?}", solved.outcome)
+    };
+    let k = plan.loop_start.expect("a patrol plan is a lasso");
+    assert!(
+        k + 1 < plan.horizon,
+        "the patrol's loop {k}..{} is too short to visit a and c",
+        plan.horizon
+    );
+}
