@@ -227,6 +227,9 @@ struct Layout {
     offset: Vec<usize>,
     n_vars: usize,
     with_objective: bool,
+    /// Slack variables of softened separations (empty unless softened), each
+    /// with cost 1 in the objective.
+    slacks: std::ops::Range<usize>,
 }
 
 impl Layout {
@@ -251,6 +254,7 @@ impl Layout {
             offset,
             n_vars,
             with_objective,
+            slacks: n_vars..n_vars,
         }
     }
     fn x(&self, world: &World, i: usize, t: usize, k: usize) -> usize {
@@ -325,6 +329,61 @@ pub fn solve(world: &World, query: &Query, stats: &mut ConvexStats) -> LpOutcome
         stats.final_lp_time = elapsed;
     }
     outcome
+}
+
+/// The team's trajectory closest to the separations asked for: every guard
+/// imposed, except that each separation may fall short by a slack, and the
+/// total slack is minimised. Where the slack stays positive the direction
+/// asked for is the obstacle; the gaps of this solution suggest better ones.
+/// `None` when even the softened program has no answer (the robots' own
+/// guards are infeasible, or numerical trouble).
+pub fn solve_soft_separations(
+    world: &World,
+    horizon: usize,
+    guards: &[Guard],
+    stats: &mut ConvexStats,
+) -> Option<Trajectory> {
+    let start = Instant::now();
+    let robots: Vec<usize> = (0..world.robots.len()).collect();
+    let mut layout = Layout::new(world, horizon, &robots, false);
+    let mut rows = Rows::default();
+    base_rows(world, &layout, false, &mut rows);
+    let first_slack = layout.n_vars;
+    for (g, guard) in guards.iter().enumerate() {
+        match *guard {
+            Guard::Separation {
+                a,
+                b,
+                t,
+                axis,
+                positive,
+            } if t <= layout.steps => {
+                let slack = layout.n_vars;
+                layout.n_vars += 1;
+                let sign = if positive { 1.0 } else { -1.0 };
+                let first = (t - 1) * layout.dwell;
+                let last = (t * layout.dwell + 1).min(layout.horizon);
+                for s in first..=last {
+                    let terms = vec![
+                        (layout.pos(world, a, s, axis), -sign),
+                        (layout.pos(world, b, s, axis), sign),
+                        (slack, -1.0),
+                    ];
+                    rows.le(terms, -planned_separation(world), Some(g));
+                }
+                rows.le(vec![(slack, -1.0)], 0.0, None);
+            }
+            _ => guard_rows(world, &layout, guard, g, &mut rows),
+        }
+    }
+    layout.slacks = first_slack..layout.n_vars;
+    let outcome = run_clarabel(world, &layout, &rows, guards.len());
+    stats.solves += 1;
+    stats.time += start.elapsed();
+    match outcome {
+        LpOutcome::Feasible(traj) => Some(traj),
+        _ => None,
+    }
 }
 
 /// Dynamics (II.1), initial state and bounds (IV.1), and the ℓ1 epigraph.
@@ -501,6 +560,9 @@ fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) ->
                 }
             }
         }
+    }
+    for v in layout.slacks.clone() {
+        q[v] = 1.0;
     }
     let cones = [
         SupportedConeT::ZeroConeT(rows.eq.len()),

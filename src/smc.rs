@@ -12,9 +12,15 @@
 //! one-literal certificate, learnt up front instead of one SMC iteration each
 //! (and the same for the separation directions of pairs in the first steps).
 //!
+//! Proposals whose lasso closes on the last step (the robots hold still at
+//! the end) are asked for first, while there are any at the horizon.
+//!
 //! A proposal is checked on small programs first: each robot alone, then —
 //! with the separation directions the robots' own solutions suggest — the
-//! team, and when that fails, each pair before the whole team. Certificates
+//! team. When the team fails, its closest trajectory with the separations
+//! softened ([`convex::solve_soft_separations`]) suggests other directions
+//! for the same cells, tried for up to three rounds; then each
+//! pair is checked before the whole team for a certificate. Certificates
 //! that do not depend on the start state are blocked at every time shift
 //! and for every robot of the same dynamics ([`Encoding::add_pattern`]).
 
@@ -297,47 +303,82 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             // Ask the SAT solver for the same cells with those directions; if
             // the learnt clauses forbid it, keep its own choice.
             if world.robots.len() > 1 {
+                let alone: Vec<Option<&convex::Trajectory>> =
+                    alone.iter().map(Option::as_ref).collect();
                 let hints =
                     separation_hints(&search.enc, &guard_lits, &alone, l, world.planner.dwell);
-                let mut assumptions: Vec<varisat::Lit> = guard_lits
-                    .iter()
-                    .filter(|(_, g)| !matches!(g, Guard::Separation { .. }))
-                    .map(|&(lit, _)| lit)
-                    .collect();
-                for (&(a, b, t), scores) in &hints {
-                    let k = (0..4)
-                        .max_by(|&x, &y| scores[x].total_cmp(&scores[y]))
-                        .unwrap_or(0);
-                    let guard = Guard::Separation {
-                        a,
-                        b,
-                        t,
-                        axis: k / 2,
-                        positive: k % 2 == 0,
-                    };
-                    if let Some(lit) = search.enc.guard_literal(&guard) {
-                        assumptions.push(lit);
-                    }
-                }
                 let t0 = Instant::now();
-                let hinted = search
-                    .enc
-                    .solve(l, &assumptions, &hints)
-                    .map_err(PlanError::Internal)?;
+                let hinted = search.enc.solve(
+                    l,
+                    &hinted_assumptions(&search.enc, &guard_lits, &hints),
+                    &hints,
+                );
                 sat_time += t0.elapsed();
-                if let Some(g) = hinted {
+                if let Some(g) = hinted.map_err(PlanError::Internal)? {
                     guard_lits = g;
                     guards = guard_lits.iter().map(|&(_, g)| g).collect();
                 }
             }
-            let query = convex::Query {
-                horizon: l,
-                robots: &all,
-                guards: &guards,
-                objective: true,
-                free_start: false,
-            };
-            match convex::solve(world, &query, &mut search.convex) {
+            let mut outcome_team = convex::solve(
+                world,
+                &convex::Query {
+                    horizon: l,
+                    robots: &all,
+                    guards: &guards,
+                    objective: true,
+                    free_start: false,
+                },
+                &mut search.convex,
+            );
+            // Repair before learning: where the team cannot keep the
+            // directions asked for, the team's closest trajectory (the
+            // separations softened) shows which way the robots can pass;
+            // the same cells with those directions are proposed again.
+            let mut rounds = 0;
+            while world.robots.len() > 1
+                && rounds < REPAIR_ROUNDS
+                && !matches!(outcome_team, LpOutcome::Feasible(_))
+            {
+                rounds += 1;
+                let Some(soft) =
+                    convex::solve_soft_separations(world, l, &guards, &mut search.convex)
+                else {
+                    break;
+                };
+                let closest: Vec<Option<&convex::Trajectory>> =
+                    vec![Some(&soft); world.robots.len()];
+                let hints =
+                    separation_hints(&search.enc, &guard_lits, &closest, l, world.planner.dwell);
+                let t0 = Instant::now();
+                let repaired = search.enc.solve(
+                    l,
+                    &hinted_assumptions(&search.enc, &guard_lits, &hints),
+                    &hints,
+                );
+                sat_time += t0.elapsed();
+                let Some(repaired) = repaired.map_err(PlanError::Internal)? else {
+                    break;
+                };
+                let new_guards: Vec<Guard> = repaired.iter().map(|&(_, g)| g).collect();
+                if new_guards == guards {
+                    break;
+                }
+                search.stats.iterations += 1;
+                guard_lits = repaired;
+                guards = new_guards;
+                outcome_team = convex::solve(
+                    world,
+                    &convex::Query {
+                        horizon: l,
+                        robots: &all,
+                        guards: &guards,
+                        objective: true,
+                        free_start: false,
+                    },
+                    &mut search.convex,
+                );
+            }
+            match outcome_team {
                 LpOutcome::Feasible(traj) => {
                     let cells = search.enc.cells_in_model(&guard_lits, l);
                     let loop_start = guards.iter().find_map(|g| match *g {
@@ -551,7 +592,7 @@ fn pair_in_conflict(
 fn separation_hints(
     enc: &Encoding,
     guard_lits: &[(varisat::Lit, Guard)],
-    alone: &[Option<convex::Trajectory>],
+    alone: &[Option<&convex::Trajectory>],
     l: usize,
     dwell: usize,
 ) -> SeparationHints {
@@ -559,7 +600,7 @@ fn separation_hints(
     let world = enc.world();
     let mut hints = SeparationHints::new();
     let position = |i: usize, s: usize| -> Option<[f64; 2]> {
-        let traj = alone[i].as_ref()?;
+        let traj = alone[i]?;
         Some(world.robots[i].position(&traj.states[i][s]))
     };
     for a in 0..world.robots.len() {
@@ -586,6 +627,44 @@ fn separation_hints(
         }
     }
     hints
+}
+
+/// Rounds of repair by the team's closest trajectory before a failed
+/// proposal is learnt from. Measured at dwell 4 (one sweep each): with 3
+/// rounds cross N = 8 is solved in 15 s (no plan within 60 s without), and
+/// fig1-team N = 4 takes 69 s instead of 43 s; at its own dwell 6 it is
+/// unchanged (24 s). The other rows move either way, as any change of
+/// proposal order moves them.
+const REPAIR_ROUNDS: usize = 3;
+
+/// Assumptions that keep a proposal's cells, passages and loop and ask for
+/// the best-scored separation direction of every hinted pair and step.
+fn hinted_assumptions(
+    enc: &Encoding,
+    guard_lits: &[(varisat::Lit, Guard)],
+    hints: &SeparationHints,
+) -> Vec<varisat::Lit> {
+    let mut assumptions: Vec<varisat::Lit> = guard_lits
+        .iter()
+        .filter(|(_, g)| !matches!(g, Guard::Separation { .. }))
+        .map(|&(lit, _)| lit)
+        .collect();
+    for (&(a, b, t), scores) in hints {
+        let k = (0..4)
+            .max_by(|&x, &y| scores[x].total_cmp(&scores[y]))
+            .unwrap_or(0);
+        let guard = Guard::Separation {
+            a,
+            b,
+            t,
+            axis: k / 2,
+            positive: k % 2 == 0,
+        };
+        if let Some(lit) = enc.guard_literal(&guard) {
+            assumptions.push(lit);
+        }
+    }
+    assumptions
 }
 
 fn real_variables(world: &World, l: usize) -> usize {

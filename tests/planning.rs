@@ -905,3 +905,48 @@ fn the_shortest_loop_is_preferred_not_imposed() {
         plan.horizon
     );
 }
+
+/// The softened team program behind the repair step: a separation the team
+/// cannot keep is missed by a positive slack rather than refused, and one it
+/// can keep is kept.
+#[test]
+fn softened_separations_are_kept_where_possible() {
+    let world = load("cross-2.toml");
+    let eps = smcplan::convex::planned_separation(&world);
+    // r1 starts at x = 0.4, r2 at x = 5.6: after one step r1 cannot be right of r2.
+    let asked = |positive: bool| Guard::Separation {
+        a: 0,
+        b: 1,
+        t: 1,
+        axis: 0,
+        positive,
+    };
+    let gaps = |positive: bool| -> Vec<f64> {
+        let guards = [asked(positive)];
+        let traj =
+            smcplan::convex::solve_soft_separations(&world, 1, &guards, &mut Default::default())
+                .expect("a softened program always has a solution here");
+        let sign = if positive { 1.0 } else { -1.0 };
+        (0..=world.planner.dwell)
+            .map(|s| {
+                let pa = world.robots[0].position(&traj.states[0][s]);
+                let pb = world.robots[1].position(&traj.states[1][s]);
+                sign * (pa[0] - pb[0])
+            })
+            .collect()
+    };
+    assert!(
+        guards_infeasible(&world, &[asked(true)], false, &mut Default::default()),
+        "the test needs a separation that cannot be kept"
+    );
+    assert!(
+        gaps(true).iter().all(|&g| g < eps - 1.0),
+        "r1 cannot get right of r2 in one step: {:?}",
+        gaps(true)
+    );
+    assert!(
+        gaps(false).iter().all(|&g| g >= eps - 1e-6),
+        "r1 left of r2 is kept: {:?}",
+        gaps(false)
+    );
+}
