@@ -651,6 +651,27 @@ pub fn guards_infeasible(
     !matches!(solve(world, &query, stats), LpOutcome::Feasible(_))
 }
 
+/// The program of the guards in `set` (Farkas weights in its order) for
+/// `robots` over steps 0..=`horizon`, from the plan's start.
+fn solve_set(
+    world: &World,
+    guards: &[Guard],
+    set: &[usize],
+    robots: &[usize],
+    horizon: usize,
+    stats: &mut ConvexStats,
+) -> LpOutcome {
+    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    let query = Query {
+        horizon,
+        robots,
+        guards: &chosen,
+        objective: false,
+        free_start: false,
+    };
+    solve(world, &query, stats)
+}
+
 /// Whether the guards in `set` are infeasible for `robots` over steps 0..=`horizon`.
 fn infeasible_on(
     world: &World,
@@ -725,36 +746,51 @@ pub fn certificate(
     // Free-start windows pay where the run-in is short against the prefix
     // (a dwell of several samples) and for one robot: at dwell 1 the run-in
     // alone is as long as most prefixes, and for pairs they steered the
-    // search into more iterations (cross N = 4, dwell 4: 44 → 58).
+    // search into more iterations (cross N = 4, dwell 4: 53 → 58).
     let free_pays = robots.len() == 1 && 2 * run_in_steps(world) <= last;
     if free_pays {
         if let Some(found) = free_window(world, guards, &within(&set, 0, last), last, stats) {
             return Some(found);
         }
     }
+    // The window's own program is solved in the bisection when its start is
+    // tested; its Farkas weights are kept for step 3 instead of solving it again.
+    let mut window_weights: Option<(Vec<usize>, Vec<f64>)> = None;
     let (mut lo, mut hi) = (0usize, last); // window [lo, last] infeasible; try later starts
     while lo < hi {
         let mid = (lo + hi).div_ceil(2);
         let p = within(&set, mid, last);
-        if !p.is_empty() && infeasible_on(world, guards, &p, &robots, last, stats) {
-            lo = mid;
-        } else {
+        if p.is_empty() {
             hi = mid - 1;
+            continue;
+        }
+        match solve_set(world, guards, &p, &robots, last, stats) {
+            LpOutcome::Feasible(_) => hi = mid - 1,
+            LpOutcome::Infeasible { weights } => {
+                // Only a program over exactly the window's steps is reusable.
+                if horizon_of(&p) == last {
+                    window_weights = Some((p, weights));
+                }
+                lo = mid;
+            }
+            LpOutcome::Failed(_) => lo = mid,
         }
     }
     let mut set = within(&set, lo, last);
     // 3. Farkas support of the window problem, confirmed by a re-solve.
-    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-    let query = Query {
-        horizon: horizon_of(&set),
-        robots: &robots,
-        guards: &chosen,
-        objective: false,
-        free_start: false,
+    let reused = window_weights
+        .filter(|(window, _)| *window == set)
+        .map(|(_, weights)| weights);
+    let weights = match reused {
+        Some(weights) => Some(weights),
+        None => match solve_set(world, guards, &set, &robots, horizon_of(&set), stats) {
+            LpOutcome::Infeasible { weights } => Some(weights),
+            _ => None,
+        },
     };
     // Whether the current set has been seen infeasible on its own.
     let mut confirmed = false;
-    if let LpOutcome::Infeasible { weights } = solve(world, &query, stats) {
+    if let Some(weights) = weights {
         confirmed = true;
         let max = weights.iter().cloned().fold(0.0, f64::max);
         if max > 0.0 {
