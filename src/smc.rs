@@ -28,6 +28,7 @@ use crate::convex::{self, ConvexStats, Guard, LpOutcome};
 use crate::encode::{Encoding, SeparationHints};
 use crate::plan::{verify, Plan, RobotPlan};
 use crate::world::World;
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -236,6 +237,10 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         // it is asked for such a plan, which the dynamics meet far more often
         // than a long cycle through several cells. Only the order of
         // proposals changes, not the answer.
+        // Each robot's own guards already found feasible at this horizon,
+        // with the solution: consecutive proposals often change another
+        // robot's cells or only the separations, and the program is the same.
+        let mut feasible_alone: HashMap<(usize, Vec<Guard>), convex::Trajectory> = HashMap::new();
         let mut short_loop = search
             .enc
             .guard_literal(&Guard::LoopClosure { horizon: l, k: l });
@@ -280,15 +285,23 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                         })
                         .collect();
                     let chosen: Vec<Guard> = own.iter().map(|&g| guards[g]).collect();
+                    let key = (i, chosen);
+                    if let Some(traj) = feasible_alone.get(&key) {
+                        *solution = Some(traj.clone());
+                        continue;
+                    }
                     let query = convex::Query {
                         horizon: l,
                         robots: &[i],
-                        guards: &chosen,
+                        guards: &key.1,
                         objective: false,
                         free_start: false,
                     };
                     match convex::solve(world, &query, &mut search.convex) {
-                        LpOutcome::Feasible(traj) => *solution = Some(traj),
+                        LpOutcome::Feasible(traj) => {
+                            feasible_alone.insert(key, traj.clone());
+                            *solution = Some(traj);
+                        }
                         _ => {
                             search.learn(l, &guard_lits, &guards, own, vec![i]);
                             blocked = true;
