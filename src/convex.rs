@@ -710,11 +710,12 @@ pub struct Certificate {
 /// robot first: a robot's own guards, over that robot alone.) `None` when
 /// no subset could be confirmed infeasible on its own (numerical trouble).
 ///
-/// Windows are first tried from a free start after the run-in: such a
+/// For one robot, when the run-in is at most half the infeasible prefix,
+/// windows are first tried from a free start after the run-in: such a
 /// window is a shift-invariant certificate at once, and its programs span
 /// the window and the run-in rather than the whole prefix. Only when no
-/// window ending at the infeasible prefix's last step is infeasible from a
-/// free start is the window searched from the plan's own start.
+/// window ending at the prefix's last step is infeasible from a free start
+/// is the window searched from the plan's own start.
 pub fn certificate(
     world: &World,
     guards: &[Guard],

@@ -232,15 +232,15 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         search.stats.horizon = l;
         search.enc.add_horizon(l);
         cuts.extend_to(l, &mut search.enc, &mut search.convex, &mut search.stats);
+        // Each robot's own guards already found feasible at this horizon,
+        // with the solution: consecutive proposals often change another
+        // robot's cells or only the separations, and the program is the same.
+        let mut feasible_alone: HashMap<(usize, Vec<Guard>), convex::Trajectory> = HashMap::new();
         // Shortest loop first: while the SAT solver can close the lasso on
         // its last step (the robots hold still, or circle within one step),
         // it is asked for such a plan, which the dynamics meet far more often
         // than a long cycle through several cells. Only the order of
         // proposals changes, not the answer.
-        // Each robot's own guards already found feasible at this horizon,
-        // with the solution: consecutive proposals often change another
-        // robot's cells or only the separations, and the program is the same.
-        let mut feasible_alone: HashMap<(usize, Vec<Guard>), convex::Trajectory> = HashMap::new();
         let mut short_loop = search
             .enc
             .guard_literal(&Guard::LoopClosure { horizon: l, k: l });

@@ -716,7 +716,11 @@ fn renamings(world: &World, guards: &[Guard]) -> Vec<Vec<usize>> {
 
 /// Plans `file` recording certificates and checks each one.
 fn certificates_are_sound(file: &str) {
-    let world = load(file);
+    certificates_of_world_are_sound(file, load(file));
+}
+
+/// The same for a world derived from a file (`file` names it in messages).
+fn certificates_of_world_are_sound(file: &str, world: World) {
     let options = PlanOptions {
         record_certificates: true,
         ..Default::default()
@@ -828,8 +832,12 @@ fn certificates_are_sound(file: &str) {
             continue;
         }
         let first = guards.iter().map(guard_time).min().unwrap_or(0);
+        // Early starts, and later ones: with more steps before it the
+        // pattern has more room to be met, so later shifts are the harder test.
+        let run_in = smcplan::convex::run_in_steps(&world);
+        let shifts = [1, 2, 3, first + 1, first + run_in + 3];
         for map in renamings(&world, guards) {
-            for shift in 1..=3 {
+            for shift in shifts {
                 let variant: Vec<Guard> = guards
                     .iter()
                     .map(|g| moved(g, first, shift, &map))
@@ -851,6 +859,18 @@ fn certificates_are_sound(file: &str) {
 #[test]
 fn certificates_are_sound_fig1_reach_avoid() {
     certificates_are_sound("fig1-reach-avoid.toml");
+}
+
+/// At dwell 4 with 3 integrators per axis, one robot's certificates are
+/// searched as free-start windows first (`convex::certificate`); these are
+/// checked at their shifts like the others.
+#[test]
+fn certificates_are_sound_fig1_reach_avoid_dwell_4() {
+    let world = load("fig1-reach-avoid.toml")
+        .with_integrators(3)
+        .and_then(|w| w.with_dwell(4))
+        .expect("fig1-reach-avoid takes 3 integrators and dwell 4");
+    certificates_of_world_are_sound("fig1-reach-avoid.toml (k = 3, dwell 4)", world);
 }
 
 #[test]
