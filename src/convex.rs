@@ -681,15 +681,10 @@ fn infeasible_on(
     horizon: usize,
     stats: &mut ConvexStats,
 ) -> bool {
-    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-    let query = Query {
-        horizon,
-        robots,
-        guards: &chosen,
-        objective: false,
-        free_start: false,
-    };
-    !matches!(solve(world, &query, stats), LpOutcome::Feasible(_))
+    !matches!(
+        solve_set(world, guards, set, robots, horizon, stats),
+        LpOutcome::Feasible(_)
+    )
 }
 
 /// A certificate: guards infeasible together, small enough to block many plans.
@@ -896,7 +891,8 @@ fn free_window(
     let mut hi = infeasible?;
     while feasible + 1 < hi {
         let mid = (feasible + hi) / 2;
-        if window(mid).len() > window(feasible).len() && free(&window(mid), stats).is_some() {
+        let set = window(mid);
+        if set.len() > window(feasible).len() && free(&set, stats).is_some() {
             hi = mid;
         } else {
             feasible = mid;

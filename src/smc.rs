@@ -321,28 +321,14 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 let hints =
                     separation_hints(&search.enc, &guard_lits, &alone, l, world.planner.dwell);
                 let t0 = Instant::now();
-                let hinted = search.enc.solve(
-                    l,
-                    &hinted_assumptions(&search.enc, &guard_lits, &hints),
-                    &hints,
-                );
+                let hinted = ask_with_hints(&mut search.enc, l, &guard_lits, &hints)?;
                 sat_time += t0.elapsed();
-                if let Some(g) = hinted.map_err(PlanError::Internal)? {
+                if let Some(g) = hinted {
                     guard_lits = g;
                     guards = guard_lits.iter().map(|&(_, g)| g).collect();
                 }
             }
-            let mut outcome_team = convex::solve(
-                world,
-                &convex::Query {
-                    horizon: l,
-                    robots: &all,
-                    guards: &guards,
-                    objective: true,
-                    free_start: false,
-                },
-                &mut search.convex,
-            );
+            let mut outcome_team = solve_team(world, l, &guards, &mut search.convex);
             // Repair before learning: where the team cannot keep the
             // directions asked for, the team's closest trajectory (the
             // separations softened) shows which way the robots can pass;
@@ -363,13 +349,9 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 let hints =
                     separation_hints(&search.enc, &guard_lits, &closest, l, world.planner.dwell);
                 let t0 = Instant::now();
-                let repaired = search.enc.solve(
-                    l,
-                    &hinted_assumptions(&search.enc, &guard_lits, &hints),
-                    &hints,
-                );
+                let repaired = ask_with_hints(&mut search.enc, l, &guard_lits, &hints)?;
                 sat_time += t0.elapsed();
-                let Some(repaired) = repaired.map_err(PlanError::Internal)? else {
+                let Some(repaired) = repaired else {
                     break;
                 };
                 let new_guards: Vec<Guard> = repaired.iter().map(|&(_, g)| g).collect();
@@ -379,17 +361,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 search.stats.iterations += 1;
                 guard_lits = repaired;
                 guards = new_guards;
-                outcome_team = convex::solve(
-                    world,
-                    &convex::Query {
-                        horizon: l,
-                        robots: &all,
-                        guards: &guards,
-                        objective: true,
-                        free_start: false,
-                    },
-                    &mut search.convex,
-                );
+                outcome_team = solve_team(world, l, &guards, &mut search.convex);
             }
             match outcome_team {
                 LpOutcome::Feasible(traj) => {
@@ -649,6 +621,33 @@ fn separation_hints(
 /// unchanged (24 s). The other rows move either way, as any change of
 /// proposal order moves them.
 const REPAIR_ROUNDS: usize = 3;
+
+/// The whole team's program with the effort objective: the plan's own LP.
+fn solve_team(world: &World, l: usize, guards: &[Guard], convex: &mut ConvexStats) -> LpOutcome {
+    let all: Vec<usize> = (0..world.robots.len()).collect();
+    let query = convex::Query {
+        horizon: l,
+        robots: &all,
+        guards,
+        objective: true,
+        free_start: false,
+    };
+    convex::solve(world, &query, convex)
+}
+
+/// The SAT solver's proposal with the cells, passages and loop of
+/// `guard_lits` and, where it can, the separation directions `hints` favour;
+/// `None` when the learnt clauses forbid those cells.
+fn ask_with_hints(
+    enc: &mut Encoding,
+    l: usize,
+    guard_lits: &[(varisat::Lit, Guard)],
+    hints: &SeparationHints,
+) -> Result<Option<Vec<(varisat::Lit, Guard)>>, PlanError> {
+    let assumptions = hinted_assumptions(enc, guard_lits, hints);
+    enc.solve(l, &assumptions, hints)
+        .map_err(PlanError::Internal)
+}
 
 /// Assumptions that keep a proposal's cells, passages and loop and ask for
 /// the best-scored separation direction of every hinted pair and step.

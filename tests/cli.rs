@@ -8,6 +8,9 @@
 //! Good input: the JSON answer of `--json` and `--out` (for sat, unsat and
 //! unknown), the human summary and the help texts.
 
+mod common;
+
+use common::files_in;
 use serde_json::Value;
 use smcplan::report::PlanReport;
 use smcplan::World;
@@ -100,21 +103,6 @@ where
         stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
         stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
     }
-}
-
-/// The names of the files in `dir`, sorted.
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("the temporary directory is readable")
-        .map(|e| {
-            e.expect("a readable directory entry")
-                .file_name()
-                .to_string_lossy()
-                .into_owned()
-        })
-        .collect();
-    names.sort();
-    names
 }
 
 /// Writes `text` as a world file, runs `smcplan plan WORLD --out OUT.json`

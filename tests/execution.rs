@@ -2,6 +2,8 @@
 //! checked again from their logs; disturbances and an inter-sample corner cut
 //! reported with robot and time; plans that do not fit a world refused.
 
+mod common;
+
 use smcplan::log::{write_run, Log, Run};
 use smcplan::plan::RobotPlan;
 use smcplan::sim::Violated;
@@ -103,40 +105,12 @@ formula = "F (r1 in goal)"
 /// A first-order plan through `points` (one per sample), then at rest:
 /// the last point is repeated and the loop is that last, still step.
 fn first_order_plan(world: &World, points: &[[f64; 2]]) -> Plan {
-    let dt = world.robots[0].dt;
-    let mut points = points.to_vec();
-    points.push(*points.last().expect("at least one point"));
-    let points = &points[..];
-    let inputs = points
-        .windows(2)
-        .map(|w| vec![(w[1][0] - w[0][0]) / dt, (w[1][1] - w[0][1]) / dt])
-        .collect();
-    let cells = points
-        .iter()
-        .map(|&p| world.cell_at(p).expect("points in free space"))
-        .collect();
-    let labels = points
-        .iter()
-        .map(|&p| {
-            world
-                .labels_at(p)
-                .iter()
-                .map(|&r| world.regions[r].name.clone())
-                .collect()
-        })
-        .collect();
+    let robot = common::robot_plan(world, 0, points);
     Plan {
-        horizon: points.len() - 1,
-        loop_start: Some(points.len() - 1),
-        dt,
-        robots: vec![RobotPlan {
-            name: world.robots[0].name.clone(),
-            states: points.iter().map(|p| p.to_vec()).collect(),
-            inputs,
-            positions: points.to_vec(),
-            cells,
-            labels,
-        }],
+        horizon: robot.states.len() - 1,
+        loop_start: Some(robot.states.len() - 1),
+        dt: world.robots[0].dt,
+        robots: vec![robot],
     }
 }
 

@@ -3,6 +3,9 @@
 //! for every region's name and one executed path per robot, the PNG for its
 //! size; bad input writes nothing.
 
+mod common;
+
+use common::files_in;
 use smcplan::log::{write_run, Log, Run};
 use smcplan::render::{render_log, robot_colour, RenderOptions};
 use smcplan::{execute, verdict, PlanOptions, SimOptions, World};
@@ -253,21 +256,6 @@ fn run_svg_writes_the_figure_next_to_the_log() {
     assert_eq!(count(&facts.polyline_strokes, &hex(robot_colour(0))), 1);
 }
 
-/// Names of the files in `dir`.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("the folder lists")
-        .map(|e| {
-            e.expect("an entry")
-                .file_name()
-                .to_string_lossy()
-                .into_owned()
-        })
-        .collect();
-    names.sort();
-    names
-}
-
 #[test]
 fn an_unknown_extension_exits_2_names_the_fix_and_writes_nothing() {
     let dir = tempfile::tempdir().expect("temporary directory");
@@ -284,7 +272,7 @@ fn an_unknown_extension_exits_2_names_the_fix_and_writes_nothing() {
         err.contains("figure.jpg") && err.contains(".svg") && err.contains(".png"),
         "{err}"
     );
-    assert!(listing(dir.path()).is_empty());
+    assert!(files_in(dir.path()).is_empty());
 }
 
 #[test]
@@ -318,7 +306,7 @@ fn a_missing_or_foreign_log_exits_2_and_writes_nothing() {
         err.contains("notes.mcap") && err.contains("not an MCAP file"),
         "{err}"
     );
-    assert_eq!(listing(dir.path()), vec!["notes.mcap".to_string()]);
+    assert_eq!(files_in(dir.path()), vec!["notes.mcap".to_string()]);
 }
 
 #[test]
@@ -335,7 +323,7 @@ fn a_size_out_of_range_exits_2_and_writes_nothing() {
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     assert!(text(&o.stderr).contains("width 20"), "{}", text(&o.stderr));
-    assert!(listing(dir.path()).is_empty());
+    assert!(files_in(dir.path()).is_empty());
 }
 
 #[test]
@@ -346,7 +334,7 @@ fn without_output_the_figure_goes_beside_the_log() {
     let o = smcplan(&["render", log.to_str().expect("utf-8 path"), "--cells"]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert_eq!(
-        listing(dir.path()),
+        files_in(dir.path()),
         vec!["copy.mcap".to_string(), "copy.svg".to_string()]
     );
     let facts = parse_svg(&std::fs::read_to_string(dir.path().join("copy.svg")).expect("read"));

@@ -1,8 +1,12 @@
 //! Helpers shared by the integration tests (each test file that needs them
 //! says `mod common;`).
 
+// Each test crate compiles this module and uses only part of it.
+#![allow(dead_code)]
+
 use smcplan::plan::RobotPlan;
 use smcplan::World;
+use std::path::Path;
 
 /// A hand-made plan for robot `robot` of a single-integrator world: straight
 /// moves through `points` (one per sample), then at rest at the last point
@@ -34,4 +38,19 @@ pub fn robot_plan(world: &World, robot: usize, points: &[[f64; 2]]) -> RobotPlan
             })
             .collect(),
     }
+}
+
+/// The names of the files in `dir`, sorted.
+pub fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("the directory is readable")
+        .map(|e| {
+            e.expect("a readable directory entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    names.sort();
+    names
 }
