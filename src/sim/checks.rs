@@ -16,7 +16,7 @@
 
 use super::{Frame, WORKSPACE};
 use crate::plan::TOLERANCE;
-use crate::world::World;
+use crate::world::{World, REGION_TOLERANCE};
 use parry2d_f64::bounding_volume::Aabb;
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query;
@@ -193,7 +193,18 @@ pub struct Monitor<'w> {
     open: BTreeMap<Key, Episode>,
     closed: Vec<(Key, Episode)>,
     facts: Vec<RobotFacts>,
-    min_separation: Option<Extreme>,
+    /// Per robot, the smallest obstacle clearance so far as (value, time,
+    /// obstacle): names are looked up once, in [`Monitor::finish`].
+    min_obstacle: Vec<Option<(f64, f64, usize)>>,
+    /// The smallest pairwise separation so far as (value, time, a, b).
+    min_separation: Option<(f64, f64, usize, usize)>,
+    /// Scratch buffers of [`Monitor::observe`], kept to spare an allocation
+    /// per physics step: the robots' poses and footprint boxes, the faults.
+    poses: Vec<Pose>,
+    bodies: Vec<Aabb>,
+    /// The regions' bounding boxes, for the label test of every step.
+    region_boxes: Vec<[f64; 4]>,
+    faults: Vec<(Key, f64, f64, bool, bool)>,
     labels: Vec<Option<Vec<usize>>>,
     label_changes: Vec<LabelChange>,
     entry_states: Vec<Option<Vec<f64>>>,
@@ -266,7 +277,12 @@ impl<'w> Monitor<'w> {
             open: BTreeMap::new(),
             closed: vec![],
             facts,
+            min_obstacle: vec![None; world.robots.len()],
             min_separation: None,
+            poses: vec![],
+            bodies: vec![],
+            region_boxes: world.regions.iter().map(|r| r.polygon.bbox()).collect(),
+            faults: vec![],
             labels: vec![None; world.robots.len()],
             label_changes: vec![],
             entry_states: vec![None; world.robots.len()],
@@ -284,40 +300,39 @@ impl<'w> Monitor<'w> {
         let at_sample = f.is_multiple_of(self.steps_per_sample);
         let sample = f / self.steps_per_sample;
         // (fault, value, limit, lower is worse, physical contact)
-        let mut faults: Vec<(Key, f64, f64, bool, bool)> = vec![];
-        let poses: Vec<Pose> = frames
-            .iter()
-            .map(|fr| Pose::translation(fr.state[0], fr.state[1]))
-            .collect();
+        let mut faults = std::mem::take(&mut self.faults);
+        faults.clear();
+        self.poses.clear();
+        self.poses.extend(
+            frames
+                .iter()
+                .map(|fr| Pose::translation(fr.state[0], fr.state[1])),
+        );
+        self.bodies.clear();
+        self.bodies.extend(
+            self.footprints
+                .iter()
+                .zip(&self.poses)
+                .map(|(shape, pose)| shape.compute_aabb(pose)),
+        );
+        let poses = &self.poses;
         for (i, fr) in frames.iter().enumerate() {
             let robot = &self.world.robots[i];
             let p = [fr.state[0], fr.state[1]];
-            let body = self.footprints[i].compute_aabb(&poses[i]);
+            let body = self.bodies[i];
             // Obstacles. The exact clearance matters only where it could be a
             // fault (≤ 0) or a new smallest clearance; the boxes' distance
             // rules the others out.
             for (o, shape) in self.obstacles.iter().enumerate() {
                 let name = &self.world.obstacles[o].name;
-                let fact = &mut self.facts[i];
-                let smallest = fact
-                    .min_obstacle_clearance
-                    .as_ref()
-                    .map_or(f64::INFINITY, |e| e.value);
+                let smallest = self.min_obstacle[i].map_or(f64::INFINITY, |(value, _, _)| value);
                 let bound = box_distance(&body, &self.obstacle_boxes[o]);
                 if bound > 0.0 && bound >= smallest && !fr.contacts.iter().any(|n| n == name) {
                     continue;
                 }
                 let c = clearance(&poses[i], &*self.footprints[i], &Pose::IDENTITY, &**shape);
-                if fact
-                    .min_obstacle_clearance
-                    .as_ref()
-                    .is_none_or(|e| c < e.value)
-                {
-                    fact.min_obstacle_clearance = Some(Extreme {
-                        value: c,
-                        time: t,
-                        against: name.clone(),
-                    });
+                if c < smallest || self.min_obstacle[i].is_none() {
+                    self.min_obstacle[i] = Some((c, t, o));
                 }
                 let touched = fr.contacts.iter().any(|n| n == name);
                 if c <= 0.0 || touched {
@@ -388,9 +403,16 @@ impl<'w> Monitor<'w> {
                 }
             }
             // Labels: compared in place, copied only when they change.
-            let unchanged = self.labels[i]
-                .as_ref()
-                .is_some_and(|old| old.iter().copied().eq(self.world.regions_at(p)));
+            let unchanged = self.labels[i].as_ref().is_some_and(|old| {
+                // The same test as `World::regions_at`, with the boxes kept.
+                let regions = &self.world.regions;
+                let here = (0..regions.len()).filter(|&k| {
+                    regions[k]
+                        .polygon
+                        .contains_within(p, REGION_TOLERANCE, self.region_boxes[k])
+                });
+                old.iter().copied().eq(here)
+            });
             if !unchanged {
                 let labels = self.world.labels_at(p);
                 self.label_changes.push(LabelChange {
@@ -409,15 +431,8 @@ impl<'w> Monitor<'w> {
             for b in a + 1..frames.len() {
                 let (pa, pb) = (&frames[a].state, &frames[b].state);
                 let d = f64::max((pa[0] - pb[0]).abs(), (pa[1] - pb[1]).abs());
-                if self.min_separation.as_ref().is_none_or(|e| d < e.value) {
-                    self.min_separation = Some(Extreme {
-                        value: d,
-                        time: t,
-                        against: format!(
-                            "{}–{}",
-                            self.world.robots[a].name, self.world.robots[b].name
-                        ),
-                    });
+                if self.min_separation.is_none_or(|(value, ..)| d < value) {
+                    self.min_separation = Some((d, t, a, b));
                 }
                 if d < self.world.epsilon - TOLERANCE {
                     faults.push((Key::Separation(a, b), d, self.world.epsilon, true, false));
@@ -425,10 +440,7 @@ impl<'w> Monitor<'w> {
                 let (na, nb) = (&self.world.robots[a].name, &self.world.robots[b].name);
                 let touched = frames[a].contacts.contains(nb) || frames[b].contacts.contains(na);
                 // Footprints apart by their boxes cannot overlap.
-                let boxes_apart = box_distance(
-                    &self.footprints[a].compute_aabb(&poses[a]),
-                    &self.footprints[b].compute_aabb(&poses[b]),
-                ) > 0.0;
+                let boxes_apart = box_distance(&self.bodies[a], &self.bodies[b]) > 0.0;
                 if boxes_apart && !touched {
                     continue;
                 }
@@ -445,7 +457,7 @@ impl<'w> Monitor<'w> {
         }
         // Merge into episodes.
         let mut still_open: Vec<Key> = vec![];
-        for (key, value, limit, lower_is_worse, touched) in faults {
+        for &(key, value, limit, lower_is_worse, touched) in &faults {
             still_open.push(key);
             let ep = self.open.entry(key).or_insert(Episode {
                 start: t,
@@ -484,12 +496,26 @@ impl<'w> Monitor<'w> {
                 self.closed.push((key, ep));
             }
         }
+        self.faults = faults;
     }
 
     /// Closes the open faults and returns the report.
     pub fn finish(mut self) -> SafetyReport {
         let open = std::mem::take(&mut self.open);
         self.closed.extend(open);
+        for (fact, smallest) in self.facts.iter_mut().zip(&self.min_obstacle) {
+            fact.min_obstacle_clearance = smallest.map(|(value, time, o)| Extreme {
+                value,
+                time,
+                against: self.world.obstacles[o].name.clone(),
+            });
+        }
+        let robot = |i: usize| &self.world.robots[i].name;
+        let min_separation = self.min_separation.map(|(value, time, a, b)| Extreme {
+            value,
+            time,
+            against: format!("{}–{}", robot(a), robot(b)),
+        });
         let name = |i: usize| self.world.robots[i].name.clone();
         let mut violations: Vec<Violation> = self
             .closed
@@ -530,7 +556,7 @@ impl<'w> Monitor<'w> {
         SafetyReport {
             violations,
             robots: self.facts,
-            min_separation: self.min_separation,
+            min_separation,
             label_changes: self.label_changes,
             frames: self.frames,
         }

@@ -326,8 +326,14 @@ impl Polygon {
 
     /// Whether `p` is in the closed polygon, allowing `tol` outside.
     pub fn contains(&self, p: [f64; 2], tol: f64) -> bool {
+        self.contains_within(p, tol, self.bbox())
+    }
+
+    /// [`Polygon::contains`] given the polygon's [`Polygon::bbox`], for
+    /// callers that test many points and keep the box.
+    pub fn contains_within(&self, p: [f64; 2], tol: f64, bbox: [f64; 4]) -> bool {
         // The bounding box first: cheap, and it rules out most polygons.
-        let [x0, x1, y0, y1] = self.bbox();
+        let [x0, x1, y0, y1] = bbox;
         let outside_box = p[0] < x0 - tol || p[0] > x1 + tol || p[1] < y0 - tol || p[1] > y1 + tol;
         !outside_box && self.depth(p) >= -tol
     }

@@ -28,6 +28,10 @@ use crate::ltl::Formula;
 use nalgebra::{DMatrix, DVector};
 use std::path::{Path, PathBuf};
 
+/// How far outside a region's boundary a point still carries its label, in
+/// metres: a point on the boundary (up to rounding) is in the region.
+pub const REGION_TOLERANCE: f64 = 1e-9;
+
 /// A named convex area of the workspace: an obstacle or a labelled region.
 #[derive(Debug, Clone)]
 pub struct Area {
@@ -238,7 +242,8 @@ impl World {
     /// [`World::labels_at`] without collecting, for callers that test every
     /// physics step and only keep the labels when they change.
     pub fn regions_at(&self, p: [f64; 2]) -> impl Iterator<Item = usize> + '_ {
-        (0..self.regions.len()).filter(move |&k| self.regions[k].polygon.contains(p, 1e-9))
+        (0..self.regions.len())
+            .filter(move |&k| self.regions[k].polygon.contains(p, REGION_TOLERANCE))
     }
 
     /// The first obstacle whose interior contains `p` (by more than 1e-9).
