@@ -696,6 +696,10 @@ pub struct Certificate {
     /// run-in: the set shifted to start at step 0, blockable at every time
     /// shift (see [`shift_invariant_pattern`]).
     pub pattern: Option<Vec<Guard>>,
+    /// When the set has a loop closure and was found infeasible as the
+    /// lasso's end from any state reachable after the run-in: it holds at
+    /// every later horizon too (see [`loop_pattern_holds`]).
+    pub loop_pattern: bool,
 }
 
 /// Given guards `set` (indices into `guards`) that are infeasible together
@@ -729,6 +733,17 @@ pub fn certificate(
             .collect()
     };
     let (mut lo, mut hi) = (0usize, horizon_of(&set));
+    // Earlier steps have usually been learnt already, so the cause is most
+    // often at the very end (a lasso that cannot close): one program of all
+    // but the last step settles that case instead of a whole bisection.
+    if hi > 0 {
+        let p = within(&set, 0, hi - 1);
+        if p.is_empty() || !infeasible_on(world, guards, &p, &robots, hi - 1, stats) {
+            lo = hi;
+        } else {
+            hi -= 1;
+        }
+    }
     while lo < hi {
         let mid = (lo + hi) / 2;
         let p = within(&set, 0, mid);
@@ -739,6 +754,18 @@ pub fn certificate(
         }
     }
     let last = hi;
+    // A lasso's end that fails from a free start: found on short programs,
+    // and it holds at every later horizon.
+    if robots.len() == 1 && 2 * run_in_steps(world) <= last {
+        let found = free_loop_window(world, guards, &within(&set, 0, last), robots[0], stats);
+        if let Some(found) = found {
+            return Some(Certificate {
+                set: found,
+                pattern: None,
+                loop_pattern: true,
+            });
+        }
+    }
     // Free-start windows pay where the run-in is short against the prefix
     // (a dwell of several samples) and for one robot: at dwell 1 the run-in
     // alone is as long as most prefixes, and for pairs they steered the
@@ -833,7 +860,11 @@ pub fn certificate(
     }
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
     let pattern = shift_invariant_pattern(world, &chosen, stats);
-    Some(Certificate { set, pattern })
+    Some(Certificate {
+        set,
+        pattern,
+        loop_pattern: false,
+    })
 }
 
 /// The shortest window of `prefix` (guards up to step `last`, infeasible
@@ -918,7 +949,99 @@ fn free_window(
     Some(Certificate {
         set,
         pattern: Some(pattern),
+        loop_pattern: false,
     })
+}
+
+/// The shortest end of the lasso in `set` (guards infeasible together, with
+/// a loop closure) that is infeasible from a free start after the run-in,
+/// shrunk by a deletion filter under the same test; `None` when there is
+/// none. Windows grow 1, 2, 4, … steps back from the horizon, then the
+/// shortest is bisected, as in [`free_window`]: the programs span the
+/// window, the loop and the run-in, not the whole horizon. The window must
+/// start where the robot's state may be any reachable one: anywhere when it
+/// starts at rest (it can wait), else after the run-in.
+fn free_loop_window(
+    world: &World,
+    guards: &[Guard],
+    set: &[usize],
+    robot: usize,
+    stats: &mut ConvexStats,
+) -> Option<Vec<usize>> {
+    let closure = set
+        .iter()
+        .copied()
+        .find(|&g| matches!(guards[g], Guard::LoopClosure { .. }))?;
+    let Guard::LoopClosure { horizon, k } = guards[closure] else {
+        return None;
+    };
+    let earliest = if starts_at_rest(world, robot) {
+        0
+    } else {
+        run_in_steps(world)
+    };
+    // The loop closure reads the state at k - 1: it must lie in the window's range.
+    if k - 1 < earliest {
+        return None;
+    }
+    let window = |steps: usize| -> Vec<usize> {
+        let from = (horizon + 1).saturating_sub(steps).max(earliest);
+        set.iter()
+            .copied()
+            .filter(|&g| g == closure || guards[g].time() >= from)
+            .collect()
+    };
+    let holds = |w: &[usize], stats: &mut ConvexStats| -> bool {
+        let chosen: Vec<Guard> = w.iter().map(|&g| guards[g]).collect();
+        loop_pattern_holds(world, &chosen, stats)
+    };
+    let widest = horizon + 1 - earliest;
+    let (mut feasible, mut infeasible) = (0usize, None);
+    let mut steps = 1;
+    loop {
+        let w = window(steps);
+        if w.len() > window(feasible).len() {
+            if holds(&w, stats) {
+                infeasible = Some(steps);
+                break;
+            }
+            feasible = steps;
+        }
+        if steps >= widest {
+            break;
+        }
+        steps = (steps * 2).min(widest);
+    }
+    let mut hi = infeasible?;
+    while feasible + 1 < hi {
+        let mid = (feasible + hi) / 2;
+        let w = window(mid);
+        if w.len() > window(feasible).len() && holds(&w, stats) {
+            hi = mid;
+        } else {
+            feasible = mid;
+        }
+    }
+    let mut w = window(hi);
+    // Deletion filter under the same test, latest steps first; the loop
+    // closure stays (without it this is not a lasso's end).
+    w.sort_by_key(|&g| std::cmp::Reverse(guards[g].time()));
+    let mut i = 0;
+    while i < w.len() {
+        if w[i] == closure {
+            i += 1;
+            continue;
+        }
+        let mut trial = w.clone();
+        trial.remove(i);
+        if holds(&trial, stats) {
+            w = trial;
+        } else {
+            i += 1;
+        }
+    }
+    w.sort_unstable();
+    Some(w)
 }
 
 /// Extra separation the plan keeps beyond ε, in metres: between two samples

@@ -509,7 +509,9 @@ impl Search<'_, '_> {
             let lits: Vec<_> = cert.set.iter().map(|&g| guard_lits[g].0).collect();
             self.enc.block(&lits);
             self.block_earlier_copies(&cert_guards);
-            if convex::loop_pattern_holds(world, &cert_guards, &mut self.convex) {
+            if cert.loop_pattern
+                || convex::loop_pattern_holds(world, &cert_guards, &mut self.convex)
+            {
                 shift_invariant = true;
                 self.stats.shift_invariant_certificates += 1;
                 self.enc.add_loop_pattern(cert_guards.clone());

@@ -719,8 +719,9 @@ fn certificates_are_sound(file: &str) {
     certificates_of_world_are_sound(file, load(file));
 }
 
-/// The same for a world derived from a file (`file` names it in messages).
-fn certificates_of_world_are_sound(file: &str, world: World) {
+/// The same for a world derived from a file (`file` names it in messages);
+/// returns the plan, with its certificates.
+fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
     let options = PlanOptions {
         record_certificates: true,
         ..Default::default()
@@ -854,6 +855,7 @@ fn certificates_of_world_are_sound(file: &str, world: World) {
         "{file}: {} certificates, {shifted_checks} shifted variants checked",
         solved.learnt.len()
     );
+    solved
 }
 
 #[test]
@@ -862,15 +864,29 @@ fn certificates_are_sound_fig1_reach_avoid() {
 }
 
 /// At dwell 4 with 3 integrators per axis, one robot's certificates are
-/// searched as free-start windows first (`convex::certificate`); these are
-/// checked at their shifts like the others.
+/// searched as free-start windows first (`convex::certificate`), the
+/// lasso's end among them; these are checked at their shifts like the others.
 #[test]
 fn certificates_are_sound_fig1_reach_avoid_dwell_4() {
     let world = load("fig1-reach-avoid.toml")
         .with_integrators(3)
         .and_then(|w| w.with_dwell(4))
         .expect("fig1-reach-avoid takes 3 integrators and dwell 4");
-    certificates_of_world_are_sound("fig1-reach-avoid.toml (k = 3, dwell 4)", world);
+    let solved = certificates_of_world_are_sound("fig1-reach-avoid.toml (k = 3, dwell 4)", world);
+    let end_anchored = solved
+        .learnt
+        .iter()
+        .filter(|l| {
+            l.shift_invariant
+                && l.guards
+                    .iter()
+                    .any(|g| matches!(g, Guard::LoopClosure { .. }))
+        })
+        .count();
+    assert!(
+        end_anchored > 0,
+        "no certificate about the lasso's end was learnt: the free loop windows go unchecked"
+    );
 }
 
 #[test]
