@@ -651,6 +651,65 @@ pub fn guards_infeasible(
     !matches!(solve(world, &query, stats), LpOutcome::Feasible(_))
 }
 
+/// [`guards_infeasible`] with the evidence: `None` when feasible, else the
+/// Farkas weight of each guard in `chosen` (empty when the solver failed,
+/// which counts as infeasible as it does there).
+fn infeasible_weights(
+    world: &World,
+    chosen: &[Guard],
+    free_start: bool,
+    stats: &mut ConvexStats,
+) -> Option<Vec<f64>> {
+    let horizon = chosen.iter().map(Guard::time).max().unwrap_or(0);
+    let robots: Vec<usize> = (0..world.robots.len())
+        .filter(|&i| chosen.iter().any(|g| g.involves(i)))
+        .collect();
+    if robots.is_empty() {
+        return None;
+    }
+    let query = Query {
+        horizon,
+        robots: &robots,
+        guards: chosen,
+        objective: false,
+        free_start,
+    };
+    match solve(world, &query, stats) {
+        LpOutcome::Feasible(_) => None,
+        LpOutcome::Infeasible { weights } => Some(weights),
+        LpOutcome::Failed(_) => Some(vec![]),
+    }
+}
+
+/// The guards of `set` that carry Farkas weight (`weights` in `set`'s
+/// order), at the first of two thresholds whose support `still_infeasible`
+/// confirms; `set` itself when neither is smaller and confirmed. `keep`
+/// stays in the support whatever its weight. One program per threshold
+/// tried, against one per guard for the deletion filter that follows.
+fn farkas_support(
+    set: &[usize],
+    weights: &[f64],
+    keep: Option<usize>,
+    mut still_infeasible: impl FnMut(&[usize]) -> bool,
+) -> Vec<usize> {
+    let max = weights.iter().cloned().fold(0.0, f64::max);
+    if weights.len() != set.len() || max <= 0.0 {
+        return set.to_vec();
+    }
+    for threshold in [1e-2, 1e-4] {
+        let support: Vec<usize> = set
+            .iter()
+            .zip(weights)
+            .filter(|(&g, &w)| w >= threshold * max || Some(g) == keep)
+            .map(|(&g, _)| g)
+            .collect();
+        if support.len() < set.len() && !support.is_empty() && still_infeasible(&support) {
+            return support;
+        }
+    }
+    set.to_vec()
+}
+
 /// The program of the guards in `set` (Farkas weights in its order) for
 /// `robots` over steps 0..=`horizon`, from the plan's start.
 fn solve_set(
@@ -815,30 +874,9 @@ pub fn certificate(
     let mut confirmed = false;
     if let Some(weights) = weights {
         confirmed = true;
-        let max = weights.iter().cloned().fold(0.0, f64::max);
-        if max > 0.0 {
-            for threshold in [1e-2, 1e-4] {
-                let support: Vec<usize> = set
-                    .iter()
-                    .zip(&weights)
-                    .filter(|(_, &w)| w >= threshold * max)
-                    .map(|(&g, _)| g)
-                    .collect();
-                if support.len() < set.len()
-                    && infeasible_on(
-                        world,
-                        guards,
-                        &support,
-                        &robots,
-                        horizon_of(&support),
-                        stats,
-                    )
-                {
-                    set = support;
-                    break;
-                }
-            }
-        }
+        set = farkas_support(&set, &weights, None, |support| {
+            infeasible_on(world, guards, support, &robots, horizon_of(support), stats)
+        });
     }
     // 4. Deletion filter: drop each guard whose removal keeps the set
     // infeasible, latest steps first (early constraints are usually the cause).
@@ -894,22 +932,23 @@ fn free_window(
             .filter(|&g| guards[g].time() >= from)
             .collect()
     };
-    let free = |set: &[usize], stats: &mut ConvexStats| -> Option<Vec<Guard>> {
+    let free = |set: &[usize], stats: &mut ConvexStats| -> Option<Vec<f64>> {
         if set.is_empty() {
             return None;
         }
         let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-        shift_invariant_pattern(world, &chosen, stats)
+        free_start_weights(world, &chosen, stats)
     };
-    // Galloping: the first window size that is infeasible, and the last one that was not.
+    // Galloping: the first window size that is infeasible, and the last one
+    // that was not; the weights are those of the infeasible one.
     let (mut feasible, mut infeasible) = (0usize, None);
     let mut steps = 1;
     loop {
         let set = window(steps);
         // Sizes that add no guard need no program.
         if set.len() > window(feasible).len() {
-            if free(&set, stats).is_some() {
-                infeasible = Some(steps);
+            if let Some(weights) = free(&set, stats) {
+                infeasible = Some((steps, weights));
                 break;
             }
             feasible = steps;
@@ -919,18 +958,22 @@ fn free_window(
         }
         steps *= 2;
     }
-    let mut hi = infeasible?;
+    let (mut hi, mut weights) = infeasible?;
     while feasible + 1 < hi {
         let mid = (feasible + hi) / 2;
         let set = window(mid);
-        if set.len() > window(feasible).len() && free(&set, stats).is_some() {
-            hi = mid;
-        } else {
-            feasible = mid;
+        let found = (set.len() > window(feasible).len())
+            .then(|| free(&set, stats))
+            .flatten();
+        match found {
+            Some(w) => (hi, weights) = (mid, w),
+            None => feasible = mid,
         }
     }
-    let mut set = window(hi);
-    // Deletion filter under the free-start test, latest steps first.
+    // The Farkas support, then a deletion filter, under the free-start test.
+    let mut set = farkas_support(&window(hi), &weights, None, |support| {
+        free(support, stats).is_some()
+    });
     set.sort_by_key(|&g| std::cmp::Reverse(guards[g].time()));
     let mut i = 0;
     while i < set.len() && set.len() > 1 {
@@ -991,9 +1034,9 @@ fn free_loop_window(
             .filter(|&g| g == closure || guards[g].time() >= from)
             .collect()
     };
-    let holds = |w: &[usize], stats: &mut ConvexStats| -> bool {
+    let holds = |w: &[usize], stats: &mut ConvexStats| -> Option<Vec<f64>> {
         let chosen: Vec<Guard> = w.iter().map(|&g| guards[g]).collect();
-        loop_pattern_holds(world, &chosen, stats)
+        loop_pattern_weights(world, &chosen, stats)
     };
     let widest = horizon + 1 - earliest;
     let (mut feasible, mut infeasible) = (0usize, None);
@@ -1001,8 +1044,8 @@ fn free_loop_window(
     loop {
         let w = window(steps);
         if w.len() > window(feasible).len() {
-            if holds(&w, stats) {
-                infeasible = Some(steps);
+            if let Some(weights) = holds(&w, stats) {
+                infeasible = Some((steps, weights));
                 break;
             }
             feasible = steps;
@@ -1012,19 +1055,23 @@ fn free_loop_window(
         }
         steps = (steps * 2).min(widest);
     }
-    let mut hi = infeasible?;
+    let (mut hi, mut weights) = infeasible?;
     while feasible + 1 < hi {
         let mid = (feasible + hi) / 2;
         let w = window(mid);
-        if w.len() > window(feasible).len() && holds(&w, stats) {
-            hi = mid;
-        } else {
-            feasible = mid;
+        let found = (w.len() > window(feasible).len())
+            .then(|| holds(&w, stats))
+            .flatten();
+        match found {
+            Some(found) => (hi, weights) = (mid, found),
+            None => feasible = mid,
         }
     }
-    let mut w = window(hi);
-    // Deletion filter under the same test, latest steps first; the loop
-    // closure stays (without it this is not a lasso's end).
+    // The Farkas support, then a deletion filter, under the same test, latest
+    // steps first; the loop closure stays (without it this is not a lasso's end).
+    let mut w = farkas_support(&window(hi), &weights, Some(closure), |support| {
+        holds(support, stats).is_some()
+    });
     w.sort_by_key(|&g| std::cmp::Reverse(guards[g].time()));
     let mut i = 0;
     while i < w.len() {
@@ -1034,7 +1081,7 @@ fn free_loop_window(
         }
         let mut trial = w.clone();
         trial.remove(i);
-        if holds(&trial, stats) {
+        if holds(&trial, stats).is_some() {
             w = trial;
         } else {
             i += 1;
@@ -1082,11 +1129,26 @@ pub fn shift_invariant_pattern(
     {
         return None;
     }
+    free_start_weights(world, certificate, stats)?;
     let first = certificate.iter().map(Guard::time).min()?;
-    let pattern: Vec<Guard> = certificate.iter().map(|g| g.shifted_back(first)).collect();
+    Some(certificate.iter().map(|g| g.shifted_back(first)).collect())
+}
+
+/// The test of [`shift_invariant_pattern`] with its evidence: `None` when
+/// the guards (without a loop closure) are feasible from some state reachable
+/// after the run-in, else their Farkas weights (see [`infeasible_weights`]).
+fn free_start_weights(
+    world: &World,
+    certificate: &[Guard],
+    stats: &mut ConvexStats,
+) -> Option<Vec<f64>> {
+    let first = certificate.iter().map(Guard::time).min()?;
     let run_in = run_in_steps(world);
-    let with_run_in: Vec<Guard> = pattern.iter().map(|g| g.shifted_forward(run_in)).collect();
-    guards_infeasible(world, &with_run_in, true, stats).then_some(pattern)
+    let with_run_in: Vec<Guard> = certificate
+        .iter()
+        .map(|g| g.shifted_back(first).shifted_forward(run_in))
+        .collect();
+    infeasible_weights(world, &with_run_in, true, stats)
 }
 
 /// If a certificate with a loop closure is infeasible from any state reachable
@@ -1094,11 +1156,21 @@ pub fn shift_invariant_pattern(
 /// end at every later horizon: the same cells at the same distances from the
 /// end, the same loop length. Returns whether that is so.
 pub fn loop_pattern_holds(world: &World, certificate: &[Guard], stats: &mut ConvexStats) -> bool {
+    loop_pattern_weights(world, certificate, stats).is_some()
+}
+
+/// The test of [`loop_pattern_holds`] with its evidence: `None` when it does
+/// not hold, else the Farkas weights (see [`infeasible_weights`]).
+fn loop_pattern_weights(
+    world: &World,
+    certificate: &[Guard],
+    stats: &mut ConvexStats,
+) -> Option<Vec<f64>> {
     if !certificate
         .iter()
         .any(|g| matches!(g, Guard::LoopClosure { .. }))
     {
-        return false;
+        return None;
     }
     // The earliest step whose state the certificate touches.
     let first = certificate
@@ -1114,10 +1186,8 @@ pub fn loop_pattern_holds(world: &World, certificate: &[Guard], stats: &mut Conv
         .iter()
         .map(|g| g.shifted_with_loop(by))
         .collect();
-    match shifted {
-        Some(pattern) => guards_infeasible(world, &pattern, true, stats),
-        None => false,
-    }
+    let pattern = shifted?;
+    infeasible_weights(world, &pattern, true, stats)
 }
 
 /// Whether robot `i` starts at an equilibrium of its dynamics (A x₀ = x₀),
