@@ -635,9 +635,7 @@ pub fn guards_infeasible(
     stats: &mut ConvexStats,
 ) -> bool {
     let horizon = chosen.iter().map(Guard::time).max().unwrap_or(0);
-    let robots: Vec<usize> = (0..world.robots.len())
-        .filter(|&i| chosen.iter().any(|g| g.involves(i)))
-        .collect();
+    let robots = robots_constrained(world, chosen);
     if robots.is_empty() {
         return false;
     }
@@ -651,6 +649,30 @@ pub fn guards_infeasible(
     !matches!(solve(world, &query, stats), LpOutcome::Feasible(_))
 }
 
+/// The robots whose programs are solved to test `chosen`: those a guard
+/// other than a loop closure involves (all robots when only loop closures
+/// are chosen). A robot held only by a loop closure is uncoupled from the
+/// others, and can rest wherever it is when it starts at rest or free; left
+/// out, its program could only make the whole feasible when it is not, never
+/// the reverse, so an infeasibility found on the rest stays true.
+/// (Certificates about one robot's lasso end are then one robot's programs,
+/// however many robots the world has.)
+fn robots_constrained(world: &World, chosen: &[Guard]) -> Vec<usize> {
+    let held = |i: usize| {
+        chosen
+            .iter()
+            .any(|g| !matches!(g, Guard::LoopClosure { .. }) && g.involves(i))
+    };
+    let robots: Vec<usize> = (0..world.robots.len()).filter(|&i| held(i)).collect();
+    if robots.is_empty() {
+        (0..world.robots.len())
+            .filter(|&i| chosen.iter().any(|g| g.involves(i)))
+            .collect()
+    } else {
+        robots
+    }
+}
+
 /// [`guards_infeasible`] with the evidence: `None` when feasible, else the
 /// Farkas weight of each guard in `chosen` (empty when the solver failed,
 /// which counts as infeasible as it does there).
@@ -661,9 +683,7 @@ fn infeasible_weights(
     stats: &mut ConvexStats,
 ) -> Option<Vec<f64>> {
     let horizon = chosen.iter().map(Guard::time).max().unwrap_or(0);
-    let robots: Vec<usize> = (0..world.robots.len())
-        .filter(|&i| chosen.iter().any(|g| g.involves(i)))
-        .collect();
+    let robots = robots_constrained(world, chosen);
     if robots.is_empty() {
         return None;
     }
@@ -768,8 +788,10 @@ pub struct Certificate {
 /// robot first: a robot's own guards, over that robot alone.) `None` when
 /// no subset could be confirmed infeasible on its own (numerical trouble).
 ///
-/// For one robot, when the run-in is at most half the infeasible prefix,
-/// windows are first tried from a free start after the run-in: such a
+/// For one robot, when the set has a loop closure, the lasso's end is first
+/// tried from a free start after the run-in ([`free_loop_window`]). When the
+/// run-in is at most half the infeasible prefix,
+/// windows are then tried from a free start after the run-in: such a
 /// window is a shift-invariant certificate at once, and its programs span
 /// the window and the run-in rather than the whole prefix. Only when no
 /// window ending at the prefix's last step is infeasible from a free start
@@ -814,8 +836,10 @@ pub fn certificate(
     }
     let last = hi;
     // A lasso's end that fails from a free start: found on short programs,
-    // and it holds at every later horizon.
-    if robots.len() == 1 && 2 * run_in_steps(world) <= last {
+    // and it holds at every later horizon. Unlike the windows below this pays
+    // at dwell 1 too (Table I k = 2 / 3 at dwell 1: 2.9 → 2.4 s, 5.6 → 5.1 s):
+    // a lasso's end is short, however long the run-in.
+    if robots.len() == 1 {
         let found = free_loop_window(world, guards, &within(&set, 0, last), robots[0], stats);
         if let Some(found) = found {
             return Some(Certificate {
