@@ -730,6 +730,77 @@ fn farkas_support(
     set.to_vec()
 }
 
+/// The deletion filter: drops each guard of `set` whose removal keeps
+/// `still_infeasible` true, latest steps first (early constraints are
+/// usually the cause), never `keep` nor the last guard; the result, sorted,
+/// is irreducible under the test.
+fn deletion_filter(
+    guards: &[Guard],
+    mut set: Vec<usize>,
+    keep: Option<usize>,
+    mut still_infeasible: impl FnMut(&[usize]) -> bool,
+) -> Vec<usize> {
+    set.sort_by_key(|&g| std::cmp::Reverse(guards[g].time()));
+    let mut i = 0;
+    while i < set.len() && set.len() > 1 {
+        if Some(set[i]) == keep {
+            i += 1;
+            continue;
+        }
+        let mut trial = set.clone();
+        trial.remove(i);
+        if still_infeasible(&trial) {
+            set = trial;
+        } else {
+            i += 1;
+        }
+    }
+    set.sort_unstable();
+    set
+}
+
+/// The shortest window that `infeasible` finds infeasible, with its Farkas
+/// weights: sizes of 1, 2, 4, … steps up to `widest`, then a bisection
+/// between the last feasible size and the first infeasible one, so that the
+/// programs stay about as long as the answer. `window(s)` must grow with `s`
+/// (and infeasibility with it); a size that adds no guard to the last
+/// feasible one is feasible too and needs no program.
+fn shortest_window(
+    window: impl Fn(usize) -> Vec<usize>,
+    widest: usize,
+    mut infeasible: impl FnMut(&[usize]) -> Option<Vec<f64>>,
+) -> Option<(Vec<usize>, Vec<f64>)> {
+    let (mut feasible, mut found) = (0usize, None);
+    let mut steps = 1;
+    loop {
+        let w = window(steps);
+        if w.len() > window(feasible).len() {
+            if let Some(weights) = infeasible(&w) {
+                found = Some((steps, weights));
+                break;
+            }
+            feasible = steps;
+        }
+        if steps >= widest {
+            break;
+        }
+        steps = (steps * 2).min(widest);
+    }
+    let (mut hi, mut weights) = found?;
+    while feasible + 1 < hi {
+        let mid = (feasible + hi) / 2;
+        let w = window(mid);
+        let result = (w.len() > window(feasible).len())
+            .then(|| infeasible(&w))
+            .flatten();
+        match result {
+            Some(found) => (hi, weights) = (mid, found),
+            None => feasible = mid,
+        }
+    }
+    Some((window(hi), weights))
+}
+
 /// The program of the guards in `set` (Farkas weights in its order) for
 /// `robots` over steps 0..=`horizon`, from the plan's start.
 fn solve_set(
@@ -902,21 +973,12 @@ pub fn certificate(
             infeasible_on(world, guards, support, &robots, horizon_of(support), stats)
         });
     }
-    // 4. Deletion filter: drop each guard whose removal keeps the set
-    // infeasible, latest steps first (early constraints are usually the cause).
-    set.sort_by_key(|&g| std::cmp::Reverse(guards[g].time()));
-    let mut i = 0;
-    while i < set.len() && set.len() > 1 {
-        let mut trial = set.clone();
-        trial.remove(i);
-        if infeasible_on(world, guards, &trial, &robots, horizon_of(&trial), stats) {
-            set = trial;
-            confirmed = true;
-        } else {
-            i += 1;
-        }
-    }
-    set.sort_unstable();
+    // 4. Deletion filter.
+    let set = deletion_filter(guards, set, None, |trial| {
+        let infeasible = infeasible_on(world, guards, trial, &robots, horizon_of(trial), stats);
+        confirmed |= infeasible;
+        infeasible
+    });
     if !confirmed {
         return None;
     }
@@ -963,53 +1025,10 @@ fn free_window(
         let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
         free_start_weights(world, &chosen, stats)
     };
-    // Galloping: the first window size that is infeasible, and the last one
-    // that was not; the weights are those of the infeasible one.
-    let (mut feasible, mut infeasible) = (0usize, None);
-    let mut steps = 1;
-    loop {
-        let set = window(steps);
-        // Sizes that add no guard need no program.
-        if set.len() > window(feasible).len() {
-            if let Some(weights) = free(&set, stats) {
-                infeasible = Some((steps, weights));
-                break;
-            }
-            feasible = steps;
-        }
-        if steps > last {
-            break;
-        }
-        steps *= 2;
-    }
-    let (mut hi, mut weights) = infeasible?;
-    while feasible + 1 < hi {
-        let mid = (feasible + hi) / 2;
-        let set = window(mid);
-        let found = (set.len() > window(feasible).len())
-            .then(|| free(&set, stats))
-            .flatten();
-        match found {
-            Some(w) => (hi, weights) = (mid, w),
-            None => feasible = mid,
-        }
-    }
+    let (shortest, weights) = shortest_window(window, last + 1, |w| free(w, stats))?;
     // The Farkas support, then a deletion filter, under the free-start test.
-    let mut set = farkas_support(&window(hi), &weights, None, |support| {
-        free(support, stats).is_some()
-    });
-    set.sort_by_key(|&g| std::cmp::Reverse(guards[g].time()));
-    let mut i = 0;
-    while i < set.len() && set.len() > 1 {
-        let mut trial = set.clone();
-        trial.remove(i);
-        if free(&trial, stats).is_some() {
-            set = trial;
-        } else {
-            i += 1;
-        }
-    }
-    set.sort_unstable();
+    let support = farkas_support(&shortest, &weights, None, |w| free(w, stats).is_some());
+    let set = deletion_filter(guards, support, None, |w| free(w, stats).is_some());
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
     let first = chosen.iter().map(Guard::time).min()?;
     let pattern = chosen.iter().map(|g| g.shifted_back(first)).collect();
@@ -1062,57 +1081,15 @@ fn free_loop_window(
         let chosen: Vec<Guard> = w.iter().map(|&g| guards[g]).collect();
         loop_pattern_weights(world, &chosen, stats)
     };
-    let widest = horizon + 1 - earliest;
-    let (mut feasible, mut infeasible) = (0usize, None);
-    let mut steps = 1;
-    loop {
-        let w = window(steps);
-        if w.len() > window(feasible).len() {
-            if let Some(weights) = holds(&w, stats) {
-                infeasible = Some((steps, weights));
-                break;
-            }
-            feasible = steps;
-        }
-        if steps >= widest {
-            break;
-        }
-        steps = (steps * 2).min(widest);
-    }
-    let (mut hi, mut weights) = infeasible?;
-    while feasible + 1 < hi {
-        let mid = (feasible + hi) / 2;
-        let w = window(mid);
-        let found = (w.len() > window(feasible).len())
-            .then(|| holds(&w, stats))
-            .flatten();
-        match found {
-            Some(found) => (hi, weights) = (mid, found),
-            None => feasible = mid,
-        }
-    }
-    // The Farkas support, then a deletion filter, under the same test, latest
-    // steps first; the loop closure stays (without it this is not a lasso's end).
-    let mut w = farkas_support(&window(hi), &weights, Some(closure), |support| {
-        holds(support, stats).is_some()
+    let (shortest, weights) = shortest_window(window, horizon + 1 - earliest, |w| holds(w, stats))?;
+    // The Farkas support, then a deletion filter, under the same test; the
+    // loop closure stays (without it this is not a lasso's end).
+    let support = farkas_support(&shortest, &weights, Some(closure), |w| {
+        holds(w, stats).is_some()
     });
-    w.sort_by_key(|&g| std::cmp::Reverse(guards[g].time()));
-    let mut i = 0;
-    while i < w.len() {
-        if w[i] == closure {
-            i += 1;
-            continue;
-        }
-        let mut trial = w.clone();
-        trial.remove(i);
-        if holds(&trial, stats).is_some() {
-            w = trial;
-        } else {
-            i += 1;
-        }
-    }
-    w.sort_unstable();
-    Some(w)
+    Some(deletion_filter(guards, support, Some(closure), |w| {
+        holds(w, stats).is_some()
+    }))
 }
 
 /// Extra separation the plan keeps beyond ε, in metres: between two samples
