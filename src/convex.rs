@@ -860,7 +860,7 @@ pub struct Certificate {
 /// no subset could be confirmed infeasible on its own (numerical trouble).
 ///
 /// For one robot, when the set has a loop closure, the lasso's end is first
-/// tried from a free start after the run-in ([`free_loop_window`]). When the
+/// tried from a free start after the run-in (`free_loop_window`). When the
 /// run-in is at most half the infeasible prefix,
 /// windows are then tried from a free start after the run-in: such a
 /// window is a shift-invariant certificate at once, and its programs span
