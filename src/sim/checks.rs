@@ -202,9 +202,9 @@ pub struct Monitor<'w> {
     /// per physics step: the robots' poses and footprint boxes, the faults.
     poses: Vec<Pose>,
     bodies: Vec<Aabb>,
+    faults: Vec<(Key, f64, f64, bool, bool)>,
     /// The regions' bounding boxes, for the label test of every step.
     region_boxes: Vec<[f64; 4]>,
-    faults: Vec<(Key, f64, f64, bool, bool)>,
     labels: Vec<Option<Vec<usize>>>,
     label_changes: Vec<LabelChange>,
     entry_states: Vec<Option<Vec<f64>>>,
@@ -281,8 +281,8 @@ impl<'w> Monitor<'w> {
             min_separation: None,
             poses: vec![],
             bodies: vec![],
-            region_boxes: world.regions.iter().map(|r| r.polygon.bbox()).collect(),
             faults: vec![],
+            region_boxes: world.regions.iter().map(|r| r.polygon.bbox()).collect(),
             labels: vec![None; world.robots.len()],
             label_changes: vec![],
             entry_states: vec![None; world.robots.len()],
