@@ -634,19 +634,7 @@ pub fn guards_infeasible(
     free_start: bool,
     stats: &mut ConvexStats,
 ) -> bool {
-    let horizon = chosen.iter().map(Guard::time).max().unwrap_or(0);
-    let robots = robots_constrained(world, chosen);
-    if robots.is_empty() {
-        return false;
-    }
-    let query = Query {
-        horizon,
-        robots: &robots,
-        guards: chosen,
-        objective: false,
-        free_start,
-    };
-    !matches!(solve(world, &query, stats), LpOutcome::Feasible(_))
+    infeasible_weights(world, chosen, free_start, stats).is_some()
 }
 
 /// The robots whose programs are solved to test `chosen`: those a guard
@@ -673,9 +661,9 @@ fn robots_constrained(world: &World, chosen: &[Guard]) -> Vec<usize> {
     }
 }
 
-/// [`guards_infeasible`] with the evidence: `None` when feasible, else the
-/// Farkas weight of each guard in `chosen` (empty when the solver failed,
-/// which counts as infeasible as it does there).
+/// [`guards_infeasible`] with the evidence: `None` when feasible (or when no
+/// robot is involved), else the Farkas weight of each guard in `chosen`
+/// (empty when the solver failed, which counts as infeasible).
 fn infeasible_weights(
     world: &World,
     chosen: &[Guard],
