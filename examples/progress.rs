@@ -1,11 +1,11 @@
 //! Prints the search's per-horizon progress for a world file: where the
 //! iterations and certificates of a run are spent.
 //!
-//! `cargo run --release --example progress -- worlds/cross-2.toml [dwell]`
+//! `cargo run --release --example progress -- worlds/cross-2.toml [DWELL [TIMEOUT_S]]`
 fn main() {
     let mut args = std::env::args().skip(1);
     let Some(path) = args.next() else {
-        eprintln!("usage: progress WORLD.toml [DWELL]");
+        eprintln!("usage: progress WORLD.toml [DWELL [TIMEOUT_S]]");
         std::process::exit(2);
     };
     let mut world = match smcplan::World::from_file(&path) {
@@ -15,13 +15,20 @@ fn main() {
             std::process::exit(2);
         }
     };
-    if let Some(d) = args.next().and_then(|d| d.parse().ok()) {
+    if let Some(d) = args.next().and_then(|d| d.parse().ok()).filter(|&d| d > 0) {
         world = world.with_dwell(d).unwrap_or_else(|e| {
             eprintln!("{e}");
             std::process::exit(2);
         });
     }
-    match smcplan::plan(&world, &smcplan::PlanOptions::default()) {
+    let options = smcplan::PlanOptions {
+        timeout: args
+            .next()
+            .and_then(|s| s.parse().ok())
+            .map(std::time::Duration::from_secs_f64),
+        ..smcplan::PlanOptions::default()
+    };
+    match smcplan::plan(&world, &options) {
         Ok(solved) => {
             println!("horizon  iterations  certificates  elapsed[s]  ended");
             for p in &solved.stats.progress {

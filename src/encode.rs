@@ -141,6 +141,10 @@ pub struct Encoding<'w> {
     close_cells: Vec<(usize, usize)>,
     /// The same pairs, for lookup.
     close: std::collections::HashSet<(usize, usize)>,
+    /// Bounding box [x_min, x_max, y_min, y_max] of each cell's planning
+    /// polygon (the cell moved in by the margin; the cell's own box where
+    /// that is empty), for the separations the cells' geometry rules out.
+    inner_boxes: Vec<[f64; 4]>,
     horizons: HashMap<usize, HorizonPart>,
     guard_of: HashMap<Lit, Guard>,
     /// Shift-invariant certificates, relative to step 0, with the first shift they hold at.
@@ -177,6 +181,7 @@ impl<'w> Encoding<'w> {
             passage: HashMap::new(),
             close: close_cells.iter().copied().collect(),
             close_cells,
+            inner_boxes: world.cells.iter().map(crate::chains::inner_box).collect(),
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
             patterns: vec![],
@@ -312,6 +317,25 @@ impl<'w> Encoding<'w> {
                 self.block_shifted(p, shift);
             }
         }
+    }
+
+    /// Learns a certificate that the cells' geometry proves (see
+    /// [`crate::chains`]): it holds at every step, whatever the dynamics, so
+    /// it is blocked at every shift from the first step on.
+    pub fn add_geometric_pattern(&mut self, pattern: Vec<Guard>) {
+        let span = pattern.iter().map(Guard::time).max().unwrap_or(0);
+        for variant in self.robot_variants(&pattern) {
+            self.patterns.push((variant, 1));
+            let p = self.patterns.len() - 1;
+            for shift in 1..self.steps().saturating_sub(span) {
+                self.block_shifted(p, shift);
+            }
+        }
+    }
+
+    /// The cells' boxes the geometric tests use (see [`crate::chains::inner_box`]).
+    pub fn inner_boxes(&self) -> &[[f64; 4]] {
+        &self.inner_boxes
     }
 
     /// The pattern with its robots replaced by every robot (or ordered pair)
@@ -544,9 +568,123 @@ impl<'w> Encoding<'w> {
                     c.extend_from_slice(&lits);
                     self.clause(&c);
                 }
+                // Directions the cells' geometry rules out, without an LP: a
+                // separation at step t constrains the samples of step t and
+                // one sample on each side, the last of step t−1 and the first
+                // of step t+1, where the cells of those steps hold too. Step
+                // t+1's cells are linked when they are built (below, for the
+                // separations of step t−1).
+                for &(j, k) in &pairs {
+                    for (dir, &lit) in lits.iter().enumerate() {
+                        if !self.separation_fits(j, k, dir) {
+                            let (in_a, in_b) = (self.pi[a][t][j], self.pi[b][t][k]);
+                            self.clause(&[!in_a, !in_b, !lit]);
+                            if t >= 2 {
+                                let (in_a, in_b) = (self.pi[a][t - 1][j], self.pi[b][t - 1][k]);
+                                self.clause(&[!in_a, !in_b, !lit]);
+                            }
+                        }
+                    }
+                }
+                if t >= 2 {
+                    if let Some(&before) = self.separation.get(&(a, b, t - 1)) {
+                        // Consecutive steps share two samples, where
+                        // opposite directions on one axis contradict.
+                        for dir in 0..4 {
+                            self.clause(&[!before[dir], !lits[dir ^ 1]]);
+                        }
+                        for &(j, k) in &pairs {
+                            for (dir, &lit) in before.iter().enumerate() {
+                                if !self.separation_fits(j, k, dir) {
+                                    let (in_a, in_b) = (self.pi[a][t][j], self.pi[b][t][k]);
+                                    self.clause(&[!in_a, !in_b, !lit]);
+                                }
+                            }
+                        }
+                    }
+                }
                 self.separation.insert((a, b, t), lits);
             }
         }
+        self.add_separation_cycles(t);
+    }
+
+    /// Robot x ahead of robot y along `axis` by the separation at step t
+    /// ("x+" of the pair when x < y, "x−" of the pair (y, x) otherwise).
+    fn ahead(&self, x: usize, y: usize, t: usize, axis: usize) -> Lit {
+        if x < y {
+            self.separation[&(x, y, t)][2 * axis]
+        } else {
+            self.separation[&(y, x, t)][2 * axis + 1]
+        }
+    }
+
+    /// No cycle of three robots each ahead of the next along one axis: the
+    /// gaps would add up to 3ε around a loop that sums to zero. The
+    /// separations of steps t−1 and t share two samples, so any mix of the
+    /// two steps is a contradiction too; each mix is added once, at its
+    /// later step.
+    fn add_separation_cycles(&mut self, t: usize) {
+        let n = self.world.robots.len();
+        let steps: &[usize] = if t >= 2 { &[t - 1, t] } else { &[t] };
+        for a in 0..n {
+            for b in a + 1..n {
+                for c in b + 1..n {
+                    for axis in 0..2 {
+                        // Both orientations of the cycle a → b → c → a.
+                        for (x, y, z) in [(a, b, c), (a, c, b)] {
+                            for &t1 in steps {
+                                for &t2 in steps {
+                                    for &t3 in steps {
+                                        if t1.max(t2).max(t3) != t {
+                                            continue;
+                                        }
+                                        let clause = [
+                                            !self.ahead(x, y, t1, axis),
+                                            !self.ahead(y, z, t2, axis),
+                                            !self.ahead(z, x, t3, axis),
+                                        ];
+                                        self.clause(&clause);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The (cell of a, cell of b, direction) triples among close cells whose
+    /// separation the geometry rules out, blocked at every step (for tests
+    /// and audits: each must be an infeasible program).
+    pub fn geometric_separation_cuts(&self) -> Vec<(usize, usize, usize)> {
+        let mut cuts = vec![];
+        for &(j, k) in &self.close_cells {
+            for dir in 0..4 {
+                if !self.separation_fits(j, k, dir) {
+                    cuts.push((j, k, dir));
+                }
+            }
+        }
+        cuts
+    }
+
+    /// Whether robot a in cell j and robot b in cell k can be separated in
+    /// direction `dir` ([x+, x−, y+, y−], a relative to b) by the planned
+    /// separation, judged by the boxes of the cells' planning polygons
+    /// (which contain the polygons, so a direction is only ruled out when
+    /// no positions can meet it).
+    fn separation_fits(&self, j: usize, k: usize, dir: usize) -> bool {
+        let (bj, bk) = (self.inner_boxes[j], self.inner_boxes[k]);
+        let axis = dir / 2;
+        let (lo, hi) = (2 * axis, 2 * axis + 1);
+        let widest = if dir.is_multiple_of(2) {
+            bj[hi] - bk[lo]
+        } else {
+            bk[hi] - bj[lo]
+        };
+        widest >= crate::convex::planned_separation(self.world) - GEOMETRY_TOLERANCE
     }
 
     /// Adds the horizon-L part (loop selectors and the LTL encoding) behind a
@@ -896,3 +1034,8 @@ fn map_of(n: usize, pairs: &[(usize, usize)]) -> Vec<usize> {
 fn part_loops(part: &HorizonPart) -> impl Iterator<Item = Lit> + '_ {
     part.loops.iter().flatten().copied()
 }
+
+/// Slack of the geometric separation test, so that only directions that
+/// clearly cannot be met are ruled out (the convex solver's own tolerance
+/// is about 1e-8).
+const GEOMETRY_TOLERANCE: f64 = 1e-6;

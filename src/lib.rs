@@ -61,6 +61,7 @@
 //! parallel, and writes a JUnit report.
 #![warn(missing_docs)]
 
+pub mod chains;
 pub mod convex;
 pub mod encode;
 pub mod log;

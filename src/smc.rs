@@ -328,6 +328,18 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     guards = guard_lits.iter().map(|&(_, g)| g).collect();
                 }
             }
+            // Separation chains the cells cannot hold, found by arithmetic:
+            // learnt all at once, and the team's program is not needed.
+            if world.robots.len() > 2 {
+                let chains =
+                    crate::chains::infeasible_chains(world, search.enc.inner_boxes(), l, &guards);
+                if !chains.is_empty() {
+                    for set in chains {
+                        search.learn_geometric(l, &guards, set);
+                    }
+                    continue;
+                }
+            }
             let mut outcome_team = solve_team(world, l, &guards, &mut search.convex);
             // Repair before learning: where the team cannot keep the
             // directions asked for, the team's closest trajectory (the
@@ -480,6 +492,30 @@ impl Search<'_, '_> {
         }
         self.stats.earlier_copies += blocked;
         blocked
+    }
+
+    /// Learns a certificate the cells' geometry proves ([`crate::chains`]),
+    /// with no program solved: blocked at every time shift.
+    fn learn_geometric(&mut self, l: usize, guards: &[Guard], set: Vec<usize>) {
+        let cert_guards: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+        let Some(first) = cert_guards.iter().map(Guard::time).min() else {
+            return;
+        };
+        let pattern = cert_guards.iter().map(|g| g.shifted_back(first)).collect();
+        self.enc.add_geometric_pattern(pattern);
+        if std::env::var_os("SMCPLAN_TRACE").is_some() {
+            eprintln!("L={l} geometric cert {cert_guards:?}");
+        }
+        if self.options.record_certificates {
+            self.learnt.push(Learnt {
+                guards: cert_guards,
+                shift_invariant: true,
+            });
+        }
+        self.stats.certificates += 1;
+        self.stats.shift_invariant_certificates += 1;
+        self.size_sum += set.len();
+        self.fraction_sum += set.len() as f64 / guards.len().max(1) as f64;
     }
 
     fn learn(

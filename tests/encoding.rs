@@ -3,7 +3,8 @@
 //! exactly when the lasso satisfies the formula (both directions).
 
 use proptest::prelude::*;
-use smcplan::encode::Encoding;
+use smcplan::convex::{self, ConvexStats, Guard};
+use smcplan::encode::{Encoding, SeparationHints};
 use smcplan::ltl::{holds_on_lasso, AreaRef, Atom, Cmp, Formula};
 use smcplan::World;
 
@@ -161,4 +162,178 @@ fn the_strip_has_three_cells_in_a_row() {
         vec![2, 2, 3],
         "a row of three cells, each adjacent to itself"
     );
+}
+
+fn shipped(file: &str) -> World {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("worlds")
+        .join(file);
+    World::from_file(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn separation(a: usize, b: usize, t: usize, dir: usize) -> Guard {
+    Guard::Separation {
+        a,
+        b,
+        t,
+        axis: dir / 2,
+        positive: dir.is_multiple_of(2),
+    }
+}
+
+/// Every separation the encoding rules out by the cells' geometry, at each
+/// placement it is blocked at (the cells at the separation's step, at the
+/// step before, and at the step after), is an infeasible program from any
+/// start; and the SAT side refuses each combination.
+#[test]
+fn geometrically_impossible_separations_are_infeasible_programs() {
+    for file in ["cross-2.toml", "cross-4.toml", "fig1-team-4.toml"] {
+        let world = shipped(file);
+        let mut enc = Encoding::new(&world);
+        enc.add_horizon(4);
+        let cuts = enc.geometric_separation_cuts();
+        assert!(
+            !cuts.is_empty(),
+            "{file}: no separation is ruled out by geometry"
+        );
+        let mut stats = ConvexStats::default();
+        for &(j, k, dir) in &cuts {
+            for (cells_at, sep_at) in [(2, 2), (2, 3), (3, 2)] {
+                let guards = [
+                    Guard::InCell {
+                        robot: 0,
+                        t: cells_at,
+                        cell: j,
+                    },
+                    Guard::InCell {
+                        robot: 1,
+                        t: cells_at,
+                        cell: k,
+                    },
+                    separation(0, 1, sep_at, dir),
+                ];
+                assert!(
+                    convex::guards_infeasible(&world, &guards, true, &mut stats),
+                    "{file}: cells {j}, {k}, direction {dir} at steps {cells_at}/{sep_at} is feasible"
+                );
+                let lits: Vec<_> = guards
+                    .iter()
+                    .map(|g| enc.guard_literal(g).expect("the guard has a literal"))
+                    .collect();
+                let answer = enc
+                    .solve(4, &lits, &SeparationHints::new())
+                    .expect("the SAT solver answers");
+                assert!(answer.is_none(), "{file}: the SAT side allows {guards:?}");
+            }
+        }
+    }
+}
+
+/// Three robots each ahead of the next along one axis, around a cycle, is
+/// refused by the SAT side (at one step or mixing two consecutive steps,
+/// which share samples) and infeasible as a program; the same three
+/// separations as a chain (no cycle) are allowed.
+#[test]
+fn cycles_of_separations_are_refused() {
+    let world = shipped("cross-4.toml");
+    let mut enc = Encoding::new(&world);
+    enc.add_horizon(6);
+    let mut stats = ConvexStats::default();
+    // dir 0: a ahead of b along x (a < b); dir 1: b ahead of a.
+    for (t1, t2, t3) in [(4, 4, 4), (4, 5, 4), (5, 4, 4), (4, 4, 5)] {
+        // 0 ahead of 1, 1 ahead of 2, 2 ahead of 0.
+        let cycle = [
+            separation(0, 1, t1, 0),
+            separation(1, 2, t2, 0),
+            separation(0, 2, t3, 1),
+        ];
+        assert!(convex::guards_infeasible(&world, &cycle, true, &mut stats));
+        let lits: Vec<_> = cycle
+            .iter()
+            .map(|g| enc.guard_literal(g).unwrap())
+            .collect();
+        let answer = enc.solve(6, &lits, &SeparationHints::new()).unwrap();
+        assert!(answer.is_none(), "the SAT side allows the cycle {cycle:?}");
+    }
+    let chain = [
+        separation(0, 1, 4, 0),
+        separation(1, 2, 4, 0),
+        separation(0, 2, 4, 0),
+    ];
+    let lits: Vec<_> = chain
+        .iter()
+        .map(|g| enc.guard_literal(g).unwrap())
+        .collect();
+    let answer = enc.solve(6, &lits, &SeparationHints::new()).unwrap();
+    assert!(answer.is_some(), "the SAT side refuses the chain {chain:?}");
+}
+
+/// Four robots at step 2 of cross-4, each in `cells[i]`, with the separations
+/// `seps` ((ahead, behind) along x) at step 2.
+fn chain_proposal(cells: [usize; 4], seps: &[(usize, usize)]) -> Vec<Guard> {
+    let mut guards: Vec<Guard> = (0..4)
+        .map(|i| Guard::InCell {
+            robot: i,
+            t: 2,
+            cell: cells[i],
+        })
+        .collect();
+    for &(ahead, behind) in seps {
+        let (a, b, positive) = if ahead < behind {
+            (ahead, behind, true)
+        } else {
+            (behind, ahead, false)
+        };
+        guards.push(Guard::Separation {
+            a,
+            b,
+            t: 2,
+            axis: 0,
+            positive,
+        });
+    }
+    guards
+}
+
+/// The chains [`smcplan::chains`] reports are infeasible programs, and are
+/// the shortest reason: three robots ahead of each other by ε (0.44 of x)
+/// fit in the west cell (0.6 wide), four (0.66) do not; a cycle never fits.
+#[test]
+fn separation_chains_found_by_arithmetic_are_infeasible_programs() {
+    let world = shipped("cross-4.toml");
+    let enc = Encoding::new(&world);
+    let boxes = enc.inner_boxes();
+    let west = 2;
+    let centre = 4;
+    let mut stats = ConvexStats::default();
+
+    let fits = chain_proposal([west; 4], &[(0, 1), (1, 2)]);
+    assert!(smcplan::chains::infeasible_chains(&world, boxes, 2, &fits).is_empty());
+    assert!(!convex::guards_infeasible(&world, &fits, true, &mut stats));
+
+    let too_long = chain_proposal([west; 4], &[(0, 1), (1, 2), (2, 3)]);
+    let found = smcplan::chains::infeasible_chains(&world, boxes, 2, &too_long);
+    assert_eq!(
+        found.len(),
+        1,
+        "one chain at the one sample and axis: {found:?}"
+    );
+    // The three separations and the cells of the chain's ends, robots 0 and 3.
+    assert_eq!(found[0], vec![0, 3, 4, 5, 6]);
+
+    let cycle = chain_proposal([centre; 4], &[(0, 1), (1, 2), (2, 3), (3, 0)]);
+    let found_cycle = smcplan::chains::infeasible_chains(&world, boxes, 2, &cycle);
+    assert_eq!(
+        found_cycle,
+        vec![vec![4, 5, 6, 7]],
+        "the cycle's four separations"
+    );
+
+    for (guards, set) in [(&too_long, &found[0]), (&cycle, &found_cycle[0])] {
+        let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+        assert!(
+            convex::guards_infeasible(&world, &chosen, true, &mut stats),
+            "{chosen:?} is feasible"
+        );
+    }
 }
