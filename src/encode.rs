@@ -5,6 +5,10 @@
 //! at step t), exactly one cell per robot and step, Adj between steps, the
 //! region and count atoms, and the collision literals (IV.3) — only for pairs
 //! of cells closer than ε, since robots in cells ε apart cannot collide.
+//! Separations the cells' geometry rules out are excluded up front, with no
+//! LP: a direction two cells' boxes cannot meet, opposite directions of a
+//! pair on consecutive steps (which share samples), and cycles of three
+//! robots each ahead of the next.
 //! What depends on the horizon L — the loop selectors l_k, InLoop, the LTL
 //! encoding of Biere et al. (linear, with eventualities) — is added once per L
 //! behind an activation literal that is assumed while solving at L. Blocking

@@ -20,7 +20,10 @@
 //! team. When the team fails, its closest trajectory with the separations
 //! softened ([`convex::solve_soft_separations`]) suggests other directions
 //! for the same cells, tried for up to three rounds; then each
-//! pair is checked before the whole team for a certificate. Certificates
+//! pair is checked before the whole team for a certificate. Before the
+//! team's program, the proposal's separations are checked by arithmetic
+//! ([`crate::chains`]): chains too long for their cells are learnt with no
+//! program solved. Certificates
 //! that do not depend on the start state are blocked at every time shift
 //! and for every robot of the same dynamics ([`Encoding::add_pattern`]).
 
