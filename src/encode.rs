@@ -149,6 +149,12 @@ pub struct Encoding<'w> {
     /// polygon (the cell moved in by the margin; the cell's own box where
     /// that is empty), for the separations the cells' geometry rules out.
     inner_boxes: Vec<[f64; 4]>,
+    /// Order literals of the samples where separations meet (see
+    /// [`Encoding::add_order_anchors`]): `order_at_end[t]` for sample t·d with
+    /// the cells of step t, `order_after_end[t]` for sample t·d+1 with those
+    /// of step t+1. Empty for fewer than three robots.
+    order_at_end: HashMap<usize, OrderAnchor>,
+    order_after_end: HashMap<usize, OrderAnchor>,
     horizons: HashMap<usize, HorizonPart>,
     guard_of: HashMap<Lit, Guard>,
     /// Shift-invariant certificates, relative to step 0, with the first shift they hold at.
@@ -186,6 +192,8 @@ impl<'w> Encoding<'w> {
             close: close_cells.iter().copied().collect(),
             close_cells,
             inner_boxes: world.cells.iter().map(crate::chains::inner_box).collect(),
+            order_at_end: HashMap::new(),
+            order_after_end: HashMap::new(),
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
             patterns: vec![],
@@ -611,6 +619,108 @@ impl<'w> Encoding<'w> {
             }
         }
         self.add_separation_cycles(t);
+        if n >= 3 {
+            self.add_order_anchors(t);
+        }
+    }
+
+    /// The order encoding of the robots' positions at the samples where the
+    /// separations of consecutive steps meet, so that the SAT solver itself
+    /// refuses chains of separations too long for the robots' cells
+    /// ([`crate::chains`] finds them after the fact, one proposal at a time).
+    /// Level m of robot i along an axis means "coordinate ≥ origin + m·ε";
+    /// a cell fixes the levels its box allows, and "a ahead of b" lifts a's
+    /// level above b's. Every real trajectory gives the levels a value that
+    /// meets these clauses, so no plan is lost. Built at step t: the sample
+    /// t·d (cells of step t, separations of t and, later, t+1) and t·d−d+1
+    /// (cells of step t, separations of t−1 and t).
+    fn add_order_anchors(&mut self, t: usize) {
+        let at_end = self.new_order_anchor(t);
+        self.link_separations(&at_end, t);
+        self.order_at_end.insert(t, at_end);
+        if t >= 2 {
+            if let Some(before) = self.order_at_end.remove(&(t - 1)) {
+                self.link_separations(&before, t);
+                self.order_at_end.insert(t - 1, before);
+            }
+            let after_end = self.new_order_anchor(t);
+            self.link_separations(&after_end, t - 1);
+            self.link_separations(&after_end, t);
+            self.order_after_end.insert(t - 1, after_end);
+        }
+    }
+
+    /// Fresh order literals for one sample, tied to the cells of `cells_step`.
+    fn new_order_anchor(&mut self, cells_step: usize) -> OrderAnchor {
+        let world = self.world;
+        let eps = crate::convex::planned_separation(world);
+        let n = world.robots.len();
+        let mut levels = vec![[vec![], vec![]]; n];
+        for (i, robot_levels) in levels.iter_mut().enumerate() {
+            for (axis, axis_levels) in robot_levels.iter_mut().enumerate() {
+                let (origin, end) = (world.workspace[2 * axis], world.workspace[2 * axis + 1]);
+                let top = ((end - origin + GEOMETRY_TOLERANCE) / eps).floor() as usize;
+                let lits: Vec<Lit> = (0..top).map(|_| self.new_lit()).collect();
+                // Level m+1 implies level m.
+                for m in 1..lits.len() {
+                    self.clause(&[!lits[m], lits[m - 1]]);
+                }
+                for j in 0..world.cells.len() {
+                    let b = self.inner_boxes[j];
+                    let (lo, hi) = (b[2 * axis], b[2 * axis + 1]);
+                    let in_cell = self.pi[i][cells_step][j];
+                    // The highest level the cell's lowest coordinate reaches…
+                    let reached = ((lo - origin - GEOMETRY_TOLERANCE) / eps).floor();
+                    if reached >= 1.0 {
+                        let m = (reached as usize).min(lits.len());
+                        if m >= 1 {
+                            self.clause(&[!in_cell, lits[m - 1]]);
+                        }
+                    }
+                    // …and the lowest its highest coordinate cannot.
+                    let beyond = ((hi - origin + GEOMETRY_TOLERANCE) / eps).floor() as usize + 1;
+                    if beyond <= lits.len() {
+                        self.clause(&[!in_cell, !lits[beyond - 1]]);
+                    }
+                }
+                *axis_levels = lits;
+            }
+        }
+        OrderAnchor { levels }
+    }
+
+    /// "a ahead of b by ε" at `sep_step` lifts a's level above b's at the anchor.
+    fn link_separations(&mut self, anchor: &OrderAnchor, sep_step: usize) {
+        let n = self.world.robots.len();
+        for a in 0..n {
+            for b in a + 1..n {
+                let Some(&lits) = self.separation.get(&(a, b, sep_step)) else {
+                    continue;
+                };
+                for (dir, &sep) in lits.iter().enumerate() {
+                    let axis = dir / 2;
+                    let (ahead, behind) = if dir.is_multiple_of(2) {
+                        (a, b)
+                    } else {
+                        (b, a)
+                    };
+                    let up = &anchor.levels[ahead][axis];
+                    let low = &anchor.levels[behind][axis];
+                    // Level 0 (always true) of b lifts a to level 1, …
+                    match up.first() {
+                        Some(&first) => self.clause(&[!sep, first]),
+                        None => self.clause(&[!sep]),
+                    }
+                    for m in 1..=low.len() {
+                        let b_at = low[m - 1];
+                        match up.get(m) {
+                            Some(&a_at) => self.clause(&[!sep, !b_at, a_at]),
+                            None => self.clause(&[!sep, !b_at]),
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// Robot x ahead of robot y along `axis` by the separation at step t
@@ -1043,3 +1153,10 @@ fn part_loops(part: &HorizonPart) -> impl Iterator<Item = Lit> + '_ {
 /// clearly cannot be met are ruled out (the convex solver's own tolerance
 /// is about 1e-8).
 const GEOMETRY_TOLERANCE: f64 = 1e-6;
+
+/// The order literals of one sample: `levels[i][axis][m − 1]` is "robot i's
+/// coordinate along `axis` is at least the workspace's low edge plus m·ε".
+#[derive(Debug, Clone)]
+struct OrderAnchor {
+    levels: Vec<[Vec<Lit>; 2]>,
+}

@@ -255,6 +255,12 @@ fn cycles_of_separations_are_refused() {
         let answer = enc.solve(6, &lits, &SeparationHints::new()).unwrap();
         assert!(answer.is_none(), "the SAT side allows the cycle {cycle:?}");
     }
+    // The same three as a chain (no cycle) are allowed, where the mission
+    // does not decide (with cross-4's own mission the robots' trips forbid
+    // this order at those steps).
+    let free = cross4_without_mission();
+    let mut enc = Encoding::new(&free);
+    enc.add_horizon(8);
     let chain = [
         separation(0, 1, 4, 0),
         separation(1, 2, 4, 0),
@@ -264,7 +270,7 @@ fn cycles_of_separations_are_refused() {
         .iter()
         .map(|g| enc.guard_literal(g).unwrap())
         .collect();
-    let answer = enc.solve(6, &lits, &SeparationHints::new()).unwrap();
+    let answer = enc.solve(8, &lits, &SeparationHints::new()).unwrap();
     assert!(answer.is_some(), "the SAT side refuses the chain {chain:?}");
 }
 
@@ -336,4 +342,97 @@ fn separation_chains_found_by_arithmetic_are_infeasible_programs() {
             "{chosen:?} is feasible"
         );
     }
+}
+
+/// cross-4 with no mission, so that only the cells and separations decide.
+fn cross4_without_mission() -> World {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/cross-4.toml"),
+    )
+    .expect("cross-4 is shipped");
+    let text = text.replace(
+        r#"formula = "F (r1 in east) & F (r2 in west) & F (r3 in north) & F (r4 in south)""#,
+        r#"formula = "true""#,
+    );
+    assert!(text.contains(r#"formula = "true""#));
+    World::from_toml_str(&text, "cross-4-free.toml", "cross-4-free").unwrap()
+}
+
+/// A corridor 0.8 wide along x (0.6 for positions, with the margin), one
+/// cell, five robots one above the other, no mission.
+const CORRIDOR: &str = r#"
+[workspace]
+bounds = [0, 0.8, 0, 4]
+[[robot]]
+name = "r1"
+start = [0.4, 0.4]
+dynamics = { integrators = 1, dt = 0.5 }
+u_max = 1.0
+x_max = 1.0
+[[robot]]
+name = "r2"
+start = [0.4, 1.2]
+dynamics = { integrators = 1, dt = 0.5 }
+u_max = 1.0
+x_max = 1.0
+[[robot]]
+name = "r3"
+start = [0.4, 2.0]
+dynamics = { integrators = 1, dt = 0.5 }
+u_max = 1.0
+x_max = 1.0
+[[robot]]
+name = "r4"
+start = [0.4, 2.8]
+dynamics = { integrators = 1, dt = 0.5 }
+u_max = 1.0
+x_max = 1.0
+[[robot]]
+name = "r5"
+start = [0.4, 3.6]
+dynamics = { integrators = 1, dt = 0.5 }
+u_max = 1.0
+x_max = 1.0
+[mission]
+epsilon = 0.2
+formula = "true"
+"#;
+
+/// The SAT side's order encoding refuses a chain of separations too long for
+/// the cell before any program: five robots each ahead of the next by
+/// ε = 0.22 along x need 0.88 in a corridor with 0.6 of room (an infeasible
+/// program), though every pair fits and there is no cycle. The encoding
+/// counts in whole steps of ε from the workspace's edge, so it may let one
+/// robot too many through (four in a row pass it; [`smcplan::chains`]
+/// catches them after the fact), never one too few.
+#[test]
+fn the_order_encoding_refuses_chains_too_long_for_their_cells() {
+    let world = World::from_toml_str(CORRIDOR, "corridor.toml", "corridor").unwrap();
+    assert_eq!(world.cells.len(), 1);
+    let t = 3;
+    let row = |robots: usize| -> Vec<Guard> {
+        (0..robots - 1)
+            .map(|i| separation(i, i + 1, t, 0))
+            .collect()
+    };
+    let ask = |guards: &[Guard]| {
+        let mut enc = Encoding::new(&world);
+        enc.add_horizon(t);
+        let lits: Vec<_> = guards
+            .iter()
+            .map(|g| enc.guard_literal(g).unwrap())
+            .collect();
+        enc.solve(t, &lits, &SeparationHints::new()).unwrap()
+    };
+    let mut stats = ConvexStats::default();
+    assert!(ask(&row(3)).is_some(), "three in a row fit");
+    assert!(!convex::guards_infeasible(
+        &world,
+        &row(3),
+        false,
+        &mut stats
+    ));
+    assert!(ask(&row(4)).is_some(), "four pass the SAT side");
+    assert!(ask(&row(5)).is_none(), "five are refused");
+    assert!(convex::guards_infeasible(&world, &row(5), true, &mut stats));
 }
