@@ -154,6 +154,9 @@ pub struct Encoding<'w> {
     /// the cells of step t, `order_after_end[t]` for sample t·d+1 with those
     /// of step t+1. Empty for fewer than three robots.
     order_at_end: HashMap<usize, OrderAnchor>,
+    /// Level 0 of the order encoding along x and y, at or below the
+    /// workspace's edge (see [`order_origin`]).
+    order_origin: [f64; 2],
     order_after_end: HashMap<usize, OrderAnchor>,
     horizons: HashMap<usize, HorizonPart>,
     guard_of: HashMap<Lit, Guard>,
@@ -193,6 +196,7 @@ impl<'w> Encoding<'w> {
             close_cells,
             inner_boxes: world.cells.iter().map(crate::chains::inner_box).collect(),
             order_at_end: HashMap::new(),
+            order_origin: [0, 1].map(|axis| order_origin(world, axis)),
             order_after_end: HashMap::new(),
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
@@ -653,13 +657,13 @@ impl<'w> Encoding<'w> {
     /// Fresh order literals for one sample, tied to the cells of `cells_step`.
     fn new_order_anchor(&mut self, cells_step: usize) -> OrderAnchor {
         let world = self.world;
-        let eps = crate::convex::planned_separation(world);
+        let step = order_step(world);
         let n = world.robots.len();
         let mut levels = vec![[vec![], vec![]]; n];
         for (i, robot_levels) in levels.iter_mut().enumerate() {
             for (axis, axis_levels) in robot_levels.iter_mut().enumerate() {
-                let (origin, end) = (world.workspace[2 * axis], world.workspace[2 * axis + 1]);
-                let top = ((end - origin + GEOMETRY_TOLERANCE) / eps).floor() as usize;
+                let (origin, end) = (self.order_origin[axis], world.workspace[2 * axis + 1]);
+                let top = ((end - origin + ORDER_SLACK) / step).floor() as usize;
                 let lits: Vec<Lit> = (0..top).map(|_| self.new_lit()).collect();
                 // Level m+1 implies level m.
                 for m in 1..lits.len() {
@@ -670,7 +674,7 @@ impl<'w> Encoding<'w> {
                     let (lo, hi) = (b[2 * axis], b[2 * axis + 1]);
                     let in_cell = self.pi[i][cells_step][j];
                     // The highest level the cell's lowest coordinate reaches…
-                    let reached = ((lo - origin - GEOMETRY_TOLERANCE) / eps).floor();
+                    let reached = ((lo - origin - ORDER_SLACK) / step).floor();
                     if reached >= 1.0 {
                         let m = (reached as usize).min(lits.len());
                         if m >= 1 {
@@ -678,7 +682,7 @@ impl<'w> Encoding<'w> {
                         }
                     }
                     // …and the lowest its highest coordinate cannot.
-                    let beyond = ((hi - origin + GEOMETRY_TOLERANCE) / eps).floor() as usize + 1;
+                    let beyond = ((hi - origin + ORDER_SLACK) / step).floor() as usize + 1;
                     if beyond <= lits.len() {
                         self.clause(&[!in_cell, !lits[beyond - 1]]);
                     }
@@ -1153,6 +1157,62 @@ fn part_loops(part: &HorizonPart) -> impl Iterator<Item = Lit> + '_ {
 /// clearly cannot be met are ruled out (the convex solver's own tolerance
 /// is about 1e-8).
 const GEOMETRY_TOLERANCE: f64 = 1e-6;
+
+/// Level 0 of the order encoding along `axis`: the levels count whole
+/// separations, so a cell holds as many levels as robots in a row only when
+/// its edge lies on a level. The grid is laid on the low edge of one cell's
+/// planning box, the one that makes the most cells exact, cells in regions
+/// first (ties: the narrowest), then moved down by whole levels to the workspace's edge or
+/// below, so that level 0 always holds.
+fn order_origin(world: &World, axis: usize) -> f64 {
+    let step = order_step(world);
+    let boxes: Vec<[f64; 4]> = world.cells.iter().map(crate::chains::inner_box).collect();
+    let lo_edge = world.workspace[2 * axis];
+    // Levels a cell's box holds with the grid at `origin` (as the cell
+    // clauses of `new_order_anchor` bound them), and at most.
+    let levels_in = |b: &[f64; 4], origin: f64| -> i64 {
+        let first = (((b[2 * axis] - origin - ORDER_SLACK) / step).floor() as i64).max(0);
+        let last = ((b[2 * axis + 1] - origin + ORDER_SLACK) / step).floor() as i64;
+        last - first + 1
+    };
+    let most =
+        |b: &[f64; 4]| ((b[2 * axis + 1] - b[2 * axis] + ORDER_SLACK) / step).floor() as i64 + 1;
+    let mut best = (usize::MAX, f64::INFINITY, lo_edge);
+    for candidate in &boxes {
+        // Just below the edge, so that the edge's level survives the slack.
+        let origin = candidate[2 * axis] - 2.0 * ORDER_SLACK;
+        // Cells inside regions count most: missions gather robots there.
+        let misses: usize = boxes
+            .iter()
+            .zip(&world.cells)
+            .filter(|(b, _)| levels_in(b, origin) > most(b))
+            .map(|(_, c)| {
+                if c.labels.is_empty() {
+                    1
+                } else {
+                    world.cells.len()
+                }
+            })
+            .sum();
+        let width = candidate[2 * axis + 1] - candidate[2 * axis];
+        if (misses, width) < (best.0, best.1) {
+            best = (misses, width, origin);
+        }
+    }
+    let aligned = best.2;
+    aligned - ((aligned - lo_edge) / step).ceil().max(0.0) * step
+}
+
+/// The spacing of the order encoding's levels: a hair under the planned
+/// separation, so that a separation met within the convex solver's
+/// tolerance still lifts a robot by a whole level.
+fn order_step(world: &World) -> f64 {
+    crate::convex::planned_separation(world) - GEOMETRY_TOLERANCE
+}
+
+/// Slack of the order encoding's cell bounds (the convex solver meets a
+/// constraint to about 1e-8).
+const ORDER_SLACK: f64 = 1e-8;
 
 /// The order literals of one sample: `levels[i][axis][m − 1]` is "robot i's
 /// coordinate along `axis` is at least the workspace's low edge plus m·ε".

@@ -399,12 +399,12 @@ formula = "true"
 "#;
 
 /// The SAT side's order encoding refuses a chain of separations too long for
-/// the cell before any program: five robots each ahead of the next by
-/// ε = 0.22 along x need 0.88 in a corridor with 0.6 of room (an infeasible
-/// program), though every pair fits and there is no cycle. The encoding
-/// counts in whole steps of ε from the workspace's edge, so it may let one
-/// robot too many through (four in a row pass it; [`smcplan::chains`]
-/// catches them after the fact), never one too few.
+/// the cell before any program: four robots each ahead of the next by
+/// ε = 0.22 along x need 0.66 in a corridor with 0.6 of room (an infeasible
+/// program), though every pair fits and there is no cycle; three fit. The
+/// encoding counts whole levels of ε laid on the corridor's edge, so here it
+/// is exact (elsewhere it may let one robot too many through, which
+/// [`smcplan::chains`] catches after the fact, never one too few).
 #[test]
 fn the_order_encoding_refuses_chains_too_long_for_their_cells() {
     let world = World::from_toml_str(CORRIDOR, "corridor.toml", "corridor").unwrap();
@@ -432,7 +432,18 @@ fn the_order_encoding_refuses_chains_too_long_for_their_cells() {
         false,
         &mut stats
     ));
-    assert!(ask(&row(4)).is_some(), "four pass the SAT side");
-    assert!(ask(&row(5)).is_none(), "five are refused");
-    assert!(convex::guards_infeasible(&world, &row(5), true, &mut stats));
+    assert!(ask(&row(4)).is_none(), "four are refused");
+    // As a program with the robots in their (only) cell, as in a proposal.
+    let mut in_corridor = row(4);
+    in_corridor.extend((0..5).map(|i| Guard::InCell {
+        robot: i,
+        t,
+        cell: 0,
+    }));
+    assert!(convex::guards_infeasible(
+        &world,
+        &in_corridor,
+        true,
+        &mut stats
+    ));
 }
