@@ -149,15 +149,13 @@ pub struct Encoding<'w> {
     /// polygon (the cell moved in by the margin; the cell's own box where
     /// that is empty), for the separations the cells' geometry rules out.
     inner_boxes: Vec<[f64; 4]>,
-    /// Order literals of the samples where separations meet (see
-    /// [`Encoding::add_order_anchors`]): `order_at_end[t]` for sample t·d with
-    /// the cells of step t, `order_after_end[t]` for sample t·d+1 with those
-    /// of step t+1. Empty for fewer than three robots.
-    order_at_end: HashMap<usize, OrderAnchor>,
+    /// The order literals of the last step's last sample (see
+    /// [`Encoding::add_order_anchors`]), which the next step's separations
+    /// still constrain. `None` for fewer than three robots.
+    order_last: Option<OrderAnchor>,
     /// Level 0 of the order encoding along x and y, at or below the
     /// workspace's edge (see [`order_origin`]).
     order_origin: [f64; 2],
-    order_after_end: HashMap<usize, OrderAnchor>,
     horizons: HashMap<usize, HorizonPart>,
     guard_of: HashMap<Lit, Guard>,
     /// Shift-invariant certificates, relative to step 0, with the first shift they hold at.
@@ -195,9 +193,8 @@ impl<'w> Encoding<'w> {
             close: close_cells.iter().copied().collect(),
             close_cells,
             inner_boxes: world.cells.iter().map(crate::chains::inner_box).collect(),
-            order_at_end: HashMap::new(),
+            order_last: None,
             order_origin: [0, 1].map(|axis| order_origin(world, axis)),
-            order_after_end: HashMap::new(),
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
             patterns: vec![],
@@ -639,19 +636,18 @@ impl<'w> Encoding<'w> {
     /// t·d (cells of step t, separations of t and, later, t+1) and t·d−d+1
     /// (cells of step t, separations of t−1 and t).
     fn add_order_anchors(&mut self, t: usize) {
+        let before = self.order_last.take();
         let at_end = self.new_order_anchor(t);
         self.link_separations(&at_end, t);
-        self.order_at_end.insert(t, at_end);
         if t >= 2 {
-            if let Some(before) = self.order_at_end.remove(&(t - 1)) {
+            if let Some(before) = before {
                 self.link_separations(&before, t);
-                self.order_at_end.insert(t - 1, before);
             }
             let after_end = self.new_order_anchor(t);
             self.link_separations(&after_end, t - 1);
             self.link_separations(&after_end, t);
-            self.order_after_end.insert(t - 1, after_end);
         }
+        self.order_last = Some(at_end);
     }
 
     /// Fresh order literals for one sample, tied to the cells of `cells_step`.
