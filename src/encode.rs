@@ -149,6 +149,9 @@ pub struct Encoding<'w> {
     /// polygon (the cell moved in by the margin; the cell's own box where
     /// that is empty), for the separations the cells' geometry rules out.
     inner_boxes: Vec<[f64; 4]>,
+    /// (cell of a, cell of b, direction) among close cells whose separation
+    /// those boxes rule out (see [`separation_fits`]).
+    separation_cuts: Vec<(usize, usize, usize)>,
     /// The order literals of the last step's last sample (see
     /// [`Encoding::add_order_anchors`]), which the next step's separations
     /// still constrain. `None` for fewer than three robots.
@@ -181,6 +184,13 @@ impl<'w> Encoding<'w> {
                 }
             }
         }
+        let inner_boxes: Vec<[f64; 4]> = world.cells.iter().map(crate::chains::inner_box).collect();
+        let eps = crate::convex::planned_separation(world);
+        let separation_cuts = close_cells
+            .iter()
+            .flat_map(|&(j, k)| (0..4).map(move |dir| (j, k, dir)))
+            .filter(|&(j, k, dir)| !separation_fits(&inner_boxes[j], &inner_boxes[k], dir, eps))
+            .collect();
         let mut enc = Encoding {
             world,
             solver: Solver::new(),
@@ -192,9 +202,10 @@ impl<'w> Encoding<'w> {
             passage: HashMap::new(),
             close: close_cells.iter().copied().collect(),
             close_cells,
-            inner_boxes: world.cells.iter().map(crate::chains::inner_box).collect(),
             order_last: None,
-            order_origin: [0, 1].map(|axis| order_origin(world, axis)),
+            order_origin: [0, 1].map(|axis| order_origin(world, &inner_boxes, axis)),
+            separation_cuts,
+            inner_boxes,
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
             patterns: vec![],
@@ -324,11 +335,17 @@ impl<'w> Encoding<'w> {
             } else {
                 crate::convex::run_in_steps(self.world)
             };
-            self.patterns.push((variant, first_shift));
-            let p = self.patterns.len() - 1;
-            for shift in first_shift..self.steps().saturating_sub(span) {
-                self.block_shifted(p, shift);
-            }
+            self.push_pattern(variant, span, first_shift);
+        }
+    }
+
+    /// Keeps a pattern for the steps still to come and blocks it at every
+    /// shift from `first_shift` that fits the steps built so far.
+    fn push_pattern(&mut self, variant: Vec<Guard>, span: usize, first_shift: usize) {
+        self.patterns.push((variant, first_shift));
+        let p = self.patterns.len() - 1;
+        for shift in first_shift..self.steps().saturating_sub(span) {
+            self.block_shifted(p, shift);
         }
     }
 
@@ -338,11 +355,7 @@ impl<'w> Encoding<'w> {
     pub fn add_geometric_pattern(&mut self, pattern: Vec<Guard>) {
         let span = pattern.iter().map(Guard::time).max().unwrap_or(0);
         for variant in self.robot_variants(&pattern) {
-            self.patterns.push((variant, 1));
-            let p = self.patterns.len() - 1;
-            for shift in 1..self.steps().saturating_sub(span) {
-                self.block_shifted(p, shift);
-            }
+            self.push_pattern(variant, span, 1);
         }
     }
 
@@ -558,6 +571,7 @@ impl<'w> Encoding<'w> {
     fn add_collisions(&mut self, t: usize) {
         let n = self.world.robots.len();
         let pairs = self.close_cells.clone();
+        let cuts = self.separation_cuts.clone();
         for a in 0..n {
             for b in a + 1..n {
                 let lits = [
@@ -587,16 +601,13 @@ impl<'w> Encoding<'w> {
                 // of step t+1, where the cells of those steps hold too. Step
                 // t+1's cells are linked when they are built (below, for the
                 // separations of step t−1).
-                for &(j, k) in &pairs {
-                    for (dir, &lit) in lits.iter().enumerate() {
-                        if !self.separation_fits(j, k, dir) {
-                            let (in_a, in_b) = (self.pi[a][t][j], self.pi[b][t][k]);
-                            self.clause(&[!in_a, !in_b, !lit]);
-                            if t >= 2 {
-                                let (in_a, in_b) = (self.pi[a][t - 1][j], self.pi[b][t - 1][k]);
-                                self.clause(&[!in_a, !in_b, !lit]);
-                            }
-                        }
+                for &(j, k, dir) in &cuts {
+                    let lit = lits[dir];
+                    let (in_a, in_b) = (self.pi[a][t][j], self.pi[b][t][k]);
+                    self.clause(&[!in_a, !in_b, !lit]);
+                    if t >= 2 {
+                        let (in_a, in_b) = (self.pi[a][t - 1][j], self.pi[b][t - 1][k]);
+                        self.clause(&[!in_a, !in_b, !lit]);
                     }
                 }
                 if t >= 2 {
@@ -606,13 +617,9 @@ impl<'w> Encoding<'w> {
                         for dir in 0..4 {
                             self.clause(&[!before[dir], !lits[dir ^ 1]]);
                         }
-                        for &(j, k) in &pairs {
-                            for (dir, &lit) in before.iter().enumerate() {
-                                if !self.separation_fits(j, k, dir) {
-                                    let (in_a, in_b) = (self.pi[a][t][j], self.pi[b][t][k]);
-                                    self.clause(&[!in_a, !in_b, !lit]);
-                                }
-                            }
+                        for &(j, k, dir) in &cuts {
+                            let (in_a, in_b) = (self.pi[a][t][j], self.pi[b][t][k]);
+                            self.clause(&[!in_a, !in_b, !before[dir]]);
                         }
                     }
                 }
@@ -773,32 +780,7 @@ impl<'w> Encoding<'w> {
     /// separation the geometry rules out, blocked at every step (for tests
     /// and audits: each must be an infeasible program).
     pub fn geometric_separation_cuts(&self) -> Vec<(usize, usize, usize)> {
-        let mut cuts = vec![];
-        for &(j, k) in &self.close_cells {
-            for dir in 0..4 {
-                if !self.separation_fits(j, k, dir) {
-                    cuts.push((j, k, dir));
-                }
-            }
-        }
-        cuts
-    }
-
-    /// Whether robot a in cell j and robot b in cell k can be separated in
-    /// direction `dir` ([x+, x−, y+, y−], a relative to b) by the planned
-    /// separation, judged by the boxes of the cells' planning polygons
-    /// (which contain the polygons, so a direction is only ruled out when
-    /// no positions can meet it).
-    fn separation_fits(&self, j: usize, k: usize, dir: usize) -> bool {
-        let (bj, bk) = (self.inner_boxes[j], self.inner_boxes[k]);
-        let axis = dir / 2;
-        let (lo, hi) = (2 * axis, 2 * axis + 1);
-        let widest = if dir.is_multiple_of(2) {
-            bj[hi] - bk[lo]
-        } else {
-            bk[hi] - bj[lo]
-        };
-        widest >= crate::convex::planned_separation(self.world) - GEOMETRY_TOLERANCE
+        self.separation_cuts.clone()
     }
 
     /// Adds the horizon-L part (loop selectors and the LTL encoding) behind a
@@ -1154,15 +1136,29 @@ fn part_loops(part: &HorizonPart) -> impl Iterator<Item = Lit> + '_ {
 /// is about 1e-8).
 const GEOMETRY_TOLERANCE: f64 = 1e-6;
 
+/// Whether robot a in a cell with planning box `bj` and robot b in one with
+/// `bk` can be separated in direction `dir` ([x+, x−, y+, y−], a relative
+/// to b) by `eps`: the boxes contain the planning polygons, so a direction is
+/// only ruled out when no positions can meet it.
+fn separation_fits(bj: &[f64; 4], bk: &[f64; 4], dir: usize, eps: f64) -> bool {
+    let axis = dir / 2;
+    let (lo, hi) = (2 * axis, 2 * axis + 1);
+    let widest = if dir.is_multiple_of(2) {
+        bj[hi] - bk[lo]
+    } else {
+        bk[hi] - bj[lo]
+    };
+    widest >= eps - GEOMETRY_TOLERANCE
+}
+
 /// Level 0 of the order encoding along `axis`: the levels count whole
 /// separations, so a cell holds as many levels as robots in a row only when
 /// its edge lies on a level. The grid is laid on the low edge of one cell's
 /// planning box, the one that makes the most cells exact, cells in regions
 /// first (ties: the narrowest), then moved down by whole levels to the workspace's edge or
 /// below, so that level 0 always holds.
-fn order_origin(world: &World, axis: usize) -> f64 {
+fn order_origin(world: &World, boxes: &[[f64; 4]], axis: usize) -> f64 {
     let step = order_step(world);
-    let boxes: Vec<[f64; 4]> = world.cells.iter().map(crate::chains::inner_box).collect();
     let lo_edge = world.workspace[2 * axis];
     // Levels a cell's box holds with the grid at `origin` (as the cell
     // clauses of `new_order_anchor` bound them), and at most.
@@ -1174,7 +1170,7 @@ fn order_origin(world: &World, axis: usize) -> f64 {
     let most =
         |b: &[f64; 4]| ((b[2 * axis + 1] - b[2 * axis] + ORDER_SLACK) / step).floor() as i64 + 1;
     let mut best = (usize::MAX, f64::INFINITY, lo_edge);
-    for candidate in &boxes {
+    for candidate in boxes {
         // Just below the edge, so that the edge's level survives the slack.
         let origin = candidate[2 * axis] - 2.0 * ORDER_SLACK;
         // Cells inside regions count most: missions gather robots there.

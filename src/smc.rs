@@ -506,19 +506,33 @@ impl Search<'_, '_> {
         };
         let pattern = cert_guards.iter().map(|g| g.shifted_back(first)).collect();
         self.enc.add_geometric_pattern(pattern);
+        self.stats.shift_invariant_certificates += 1;
+        self.count_certificate(l, "geometric", cert_guards, true, guards.len());
+    }
+
+    /// The statistics, trace and record of one learnt certificate, out of a
+    /// proposal of `proposal_len` guards.
+    fn count_certificate(
+        &mut self,
+        l: usize,
+        kind: &str,
+        cert_guards: Vec<Guard>,
+        shift_invariant: bool,
+        proposal_len: usize,
+    ) {
         if std::env::var_os("SMCPLAN_TRACE").is_some() {
-            eprintln!("L={l} geometric cert {cert_guards:?}");
+            eprintln!("L={l} {kind} shift-invariant {shift_invariant} cert {cert_guards:?}");
         }
+        let size = cert_guards.len();
         if self.options.record_certificates {
             self.learnt.push(Learnt {
                 guards: cert_guards,
-                shift_invariant: true,
+                shift_invariant,
             });
         }
         self.stats.certificates += 1;
-        self.stats.shift_invariant_certificates += 1;
-        self.size_sum += set.len();
-        self.fraction_sum += set.len() as f64 / guards.len().max(1) as f64;
+        self.size_sum += size;
+        self.fraction_sum += size as f64 / proposal_len.max(1) as f64;
     }
 
     fn learn(
@@ -556,18 +570,7 @@ impl Search<'_, '_> {
                 self.enc.add_loop_pattern(cert_guards.clone());
             }
         }
-        if std::env::var_os("SMCPLAN_TRACE").is_some() {
-            eprintln!("L={l} shift-invariant {shift_invariant} cert {cert_guards:?}");
-        }
-        if self.options.record_certificates {
-            self.learnt.push(Learnt {
-                guards: cert_guards,
-                shift_invariant,
-            });
-        }
-        self.stats.certificates += 1;
-        self.size_sum += cert.set.len();
-        self.fraction_sum += cert.set.len() as f64 / guards.len().max(1) as f64;
+        self.count_certificate(l, "convex", cert_guards, shift_invariant, guards.len());
     }
 }
 

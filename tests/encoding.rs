@@ -164,11 +164,14 @@ fn the_strip_has_three_cells_in_a_row() {
     );
 }
 
-fn shipped(file: &str) -> World {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+fn shipped_path(file: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("worlds")
-        .join(file);
-    World::from_file(path).unwrap_or_else(|e| panic!("{e}"))
+        .join(file)
+}
+
+fn shipped(file: &str) -> World {
+    World::from_file(shipped_path(file)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn separation(a: usize, b: usize, t: usize, dir: usize) -> Guard {
@@ -346,10 +349,7 @@ fn separation_chains_found_by_arithmetic_are_infeasible_programs() {
 
 /// cross-4 with no mission, so that only the cells and separations decide.
 fn cross4_without_mission() -> World {
-    let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/cross-4.toml"),
-    )
-    .expect("cross-4 is shipped");
+    let text = std::fs::read_to_string(shipped_path("cross-4.toml")).expect("cross-4 is shipped");
     let text = text.replace(
         r#"formula = "F (r1 in east) & F (r2 in west) & F (r3 in north) & F (r4 in south)""#,
         r#"formula = "true""#,
