@@ -538,19 +538,6 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
 
 fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) -> LpOutcome {
     let n = layout.n_vars;
-    let m = rows.eq.len() + rows.le.len();
-    let (mut ri, mut ci, mut vals, mut b, mut row_guard) = (vec![], vec![], vec![], vec![], vec![]);
-    for (r, (terms, rhs, guard)) in rows.eq.iter().chain(rows.le.iter()).enumerate() {
-        for &(c, v) in terms {
-            ri.push(r);
-            ci.push(c);
-            vals.push(v);
-        }
-        b.push(*rhs);
-        row_guard.push(*guard);
-    }
-    let a = CscMatrix::new_from_triplets(m, n, ri, ci, vals);
-    let p = CscMatrix::<f64>::zeros((n, n));
     let mut q = vec![0.0; n];
     if layout.with_objective {
         for &i in &layout.robots {
@@ -564,9 +551,157 @@ fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) ->
     for v in layout.slacks.clone() {
         q[v] = 1.0;
     }
+    let all: Vec<&Row> = rows.eq.iter().chain(rows.le.iter()).collect();
+    let n_eq = rows.eq.len();
+    let mut x = vec![0.0; n];
+    // The objective is linear and separable, so each block of variables
+    // linked by rows is a program of its own: on axis-aligned cells the x
+    // and y axes of every robot fall apart, and an infeasible program is
+    // often decided by its first block at a fraction of the cost.
+    let blocks = independent_blocks(n, &all);
+    for block in blocks {
+        let local = solve_block(&all, n_eq, &block, &q);
+        match local {
+            BlockOutcome::Solved(values) => {
+                for (v, value) in block.vars.iter().zip(values) {
+                    x[*v] = value;
+                }
+            }
+            BlockOutcome::Infeasible(z) => {
+                let mut weights = vec![0.0; n_guards];
+                for (&r, z) in block.rows.iter().zip(z) {
+                    if let Some(g) = all[r].2 {
+                        weights[g] = f64::max(weights[g], z.abs());
+                    }
+                }
+                return LpOutcome::Infeasible { weights };
+            }
+            BlockOutcome::Failed(e) => return LpOutcome::Failed(e),
+        }
+    }
+    let mut traj = Trajectory {
+        states: vec![vec![]; world.robots.len()],
+        inputs: vec![vec![]; world.robots.len()],
+    };
+    for &i in &layout.robots {
+        let r = &world.robots[i];
+        traj.states[i] = (0..=layout.horizon)
+            .map(|t| {
+                (0..r.state_dim())
+                    .map(|k| x[layout.x(world, i, t, k)])
+                    .collect()
+            })
+            .collect();
+        traj.inputs[i] = (0..layout.horizon)
+            .map(|t| {
+                (0..r.input_dim())
+                    .map(|k| x[layout.u(world, i, t, k)])
+                    .collect()
+            })
+            .collect();
+    }
+    LpOutcome::Feasible(traj)
+}
+
+/// Variables linked by rows, and those rows (indices into the equalities
+/// followed by the inequalities, in order, so equalities come first).
+struct Block {
+    vars: Vec<usize>,
+    rows: Vec<usize>,
+}
+
+/// The connected components of the variables under "appear in one row",
+/// with their rows; in order of their first variable.
+fn independent_blocks(n: usize, rows: &[&Row]) -> Vec<Block> {
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut v: usize) -> usize {
+        while parent[v] != v {
+            parent[v] = parent[parent[v]];
+            v = parent[v];
+        }
+        v
+    }
+    // A zero coefficient (the y term of a vertical edge's half-plane) links nothing.
+    let linked = |terms: &[(usize, f64)]| -> Vec<usize> {
+        terms
+            .iter()
+            .filter(|&&(_, c)| c != 0.0)
+            .map(|&(v, _)| v)
+            .collect()
+    };
+    for (terms, _, _) in rows {
+        let vars = linked(terms);
+        if let Some(&first) = vars.first() {
+            let a = root(&mut parent, first);
+            for &v in &vars[1..] {
+                let b = root(&mut parent, v);
+                if a != b {
+                    parent[b] = a;
+                }
+            }
+        }
+    }
+    let mut index_of_root = vec![usize::MAX; n];
+    let mut blocks: Vec<Block> = vec![];
+    for v in 0..n {
+        let r = root(&mut parent, v);
+        if index_of_root[r] == usize::MAX {
+            index_of_root[r] = blocks.len();
+            blocks.push(Block {
+                vars: vec![],
+                rows: vec![],
+            });
+        }
+        blocks[index_of_root[r]].vars.push(v);
+    }
+    for (r, (terms, _, _)) in rows.iter().enumerate() {
+        // A row without terms constrains nothing the solver can move; it is
+        // kept in the first block, where clarabel judges `0 = b` or `0 ≤ b`.
+        let b = linked(terms)
+            .first()
+            .map_or(0, |&v| index_of_root[root(&mut parent, v)]);
+        blocks[b].rows.push(r);
+    }
+    blocks
+}
+
+/// What clarabel said about one block.
+enum BlockOutcome {
+    /// The block's variable values, in the order of [`Block::vars`].
+    Solved(Vec<f64>),
+    /// The Farkas ray's entries, in the order of [`Block::rows`].
+    Infeasible(Vec<f64>),
+    Failed(String),
+}
+
+fn solve_block(rows: &[&Row], n_eq: usize, block: &Block, q_full: &[f64]) -> BlockOutcome {
+    let mut local = std::collections::HashMap::with_capacity(block.vars.len());
+    for (k, &v) in block.vars.iter().enumerate() {
+        local.insert(v, k);
+    }
+    let n = block.vars.len();
+    let m = block.rows.len();
+    let (mut ri, mut ci, mut vals, mut b) = (vec![], vec![], vec![], vec![]);
+    let mut eq_rows = 0;
+    for (k, &r) in block.rows.iter().enumerate() {
+        let (terms, rhs, _) = rows[r];
+        if r < n_eq {
+            eq_rows += 1;
+        }
+        for &(c, v) in terms.iter().filter(|&&(_, v)| v != 0.0) {
+            ri.push(k);
+            // Every variable of a row with a nonzero coefficient is in the row's block.
+            ci.push(local[&c]);
+            vals.push(v);
+        }
+        b.push(*rhs);
+    }
+    let a = CscMatrix::new_from_triplets(m, n, ri, ci, vals);
+    let p = CscMatrix::<f64>::zeros((n, n));
+    let q: Vec<f64> = block.vars.iter().map(|&v| q_full[v]).collect();
     let cones = [
-        SupportedConeT::ZeroConeT(rows.eq.len()),
-        SupportedConeT::NonnegativeConeT(rows.le.len()),
+        SupportedConeT::ZeroConeT(eq_rows),
+        SupportedConeT::NonnegativeConeT(m - eq_rows),
     ];
     // Settings are valid by construction (defaults with verbosity off), so
     // `build` cannot fail. Iterative refinement of the KKT solves is off: it
@@ -582,46 +717,18 @@ fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) ->
         .expect("default clarabel settings are valid");
     let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
         Ok(s) => s,
-        Err(e) => return LpOutcome::Failed(format!("clarabel setup: {e}")),
+        Err(e) => return BlockOutcome::Failed(format!("clarabel setup: {e}")),
     };
     solver.solve();
     let solution = &solver.solution;
     match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let x = &solution.x;
-            let mut traj = Trajectory {
-                states: vec![vec![]; world.robots.len()],
-                inputs: vec![vec![]; world.robots.len()],
-            };
-            for &i in &layout.robots {
-                let r = &world.robots[i];
-                traj.states[i] = (0..=layout.horizon)
-                    .map(|t| {
-                        (0..r.state_dim())
-                            .map(|k| x[layout.x(world, i, t, k)])
-                            .collect()
-                    })
-                    .collect();
-                traj.inputs[i] = (0..layout.horizon)
-                    .map(|t| {
-                        (0..r.input_dim())
-                            .map(|k| x[layout.u(world, i, t, k)])
-                            .collect()
-                    })
-                    .collect();
-            }
-            LpOutcome::Feasible(traj)
+            BlockOutcome::Solved(solution.x.clone())
         }
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            let mut weights = vec![0.0; n_guards];
-            for (r, g) in row_guard.iter().enumerate() {
-                if let Some(g) = *g {
-                    weights[g] = f64::max(weights[g], solution.z[r].abs());
-                }
-            }
-            LpOutcome::Infeasible { weights }
+            BlockOutcome::Infeasible(solution.z.clone())
         }
-        other => LpOutcome::Failed(format!("clarabel status {other:?}")),
+        other => BlockOutcome::Failed(format!("clarabel status {other:?}")),
     }
 }
 
@@ -1185,4 +1292,63 @@ pub fn starts_at_rest(world: &World, i: usize) -> bool {
     let r = &world.robots[i];
     let ax = &r.a * &r.x0;
     (ax - &r.x0).amax() <= 1e-12
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A layout with `n` free variables and no robots, for hand-made programs.
+    fn bare_layout(world: &World, n: usize) -> Layout {
+        let mut layout = Layout::new(world, 1, &[], false);
+        layout.n_vars = n;
+        layout.slacks = n..n;
+        layout
+    }
+
+    #[test]
+    fn zero_coefficients_do_not_link_blocks() {
+        let rows = [
+            (vec![(0, 1.0), (1, 2.0)], 1.0, None),
+            (vec![(2, 1.0), (1, 0.0), (3, -1.0)], 0.0, None),
+            (vec![(4, 0.0)], 0.0, None),
+        ];
+        let refs: Vec<&Row> = rows.iter().collect();
+        let blocks = independent_blocks(5, &refs);
+        let vars: Vec<Vec<usize>> = blocks.iter().map(|b| b.vars.clone()).collect();
+        assert_eq!(vars, vec![vec![0, 1], vec![2, 3], vec![4]]);
+        let owned: Vec<Vec<usize>> = blocks.iter().map(|b| b.rows.clone()).collect();
+        // The term-less row stays with the first block.
+        assert_eq!(owned, vec![vec![0, 2], vec![1], vec![]]);
+    }
+
+    #[test]
+    fn an_infeasible_block_alone_carries_the_farkas_weights() {
+        let world = World::from_file("worlds/cross-2.toml").expect("shipped world loads");
+        let layout = bare_layout(&world, 3);
+        // Block {0, 1}: x0 + x1 = 1, x0, x1 ≥ 0 (guard 0), feasible.
+        // Block {2}: x2 ≤ −1 (guard 1) and x2 ≥ 0 (guard 2), infeasible.
+        let mut rows = Rows::default();
+        rows.eq(vec![(0, 1.0), (1, 1.0)], 1.0, Some(0));
+        rows.le(vec![(0, -1.0)], 0.0, Some(0));
+        rows.le(vec![(1, -1.0)], 0.0, Some(0));
+        rows.le(vec![(2, 1.0)], -1.0, Some(1));
+        rows.le(vec![(2, -1.0)], 0.0, Some(2));
+        match run_clarabel(&world, &layout, &rows, 3) {
+            LpOutcome::Infeasible { weights } => {
+                assert_eq!(
+                    weights[0], 0.0,
+                    "the feasible block has no weight: {weights:?}"
+                );
+                assert!(weights[1] > 0.0 && weights[2] > 0.0, "{weights:?}");
+            }
+            other => panic!("expected infeasible, got {other:?}"),
+        }
+        // Without guard 2 both blocks are feasible, and so is the program.
+        rows.le.pop();
+        assert!(matches!(
+            run_clarabel(&world, &layout, &rows, 3),
+            LpOutcome::Feasible(_)
+        ));
+    }
 }
