@@ -213,6 +213,58 @@ pub struct ConvexStats {
     pub time: Duration,
     /// Time of the last feasible solve with objective (the final plan's LP).
     pub final_lp_time: Duration,
+    /// Blocks solved feasible by recent programs of one shape (see [`FeasibleBlocks`]).
+    feasible_blocks: FeasibleBlocks,
+    /// Blocks whose answer came from [`FeasibleBlocks`] instead of clarabel.
+    pub blocks_reused: usize,
+}
+
+/// Recent feasible blocks of programs of one shape (horizon, robots, start),
+/// with the guards they were solved under. A block of the same variables
+/// under a subset of those guards has a subset of the rows, so the same
+/// values satisfy it: the deletion filter and the Farkas support test subsets
+/// of one set, and the block of the axis that is not in conflict is then
+/// never solved again.
+#[derive(Debug, Clone, Default)]
+struct FeasibleBlocks {
+    shape: Option<(usize, Vec<usize>, bool)>,
+    entries: std::collections::VecDeque<FeasibleBlock>,
+}
+
+#[derive(Debug, Clone)]
+struct FeasibleBlock {
+    vars: Vec<usize>,
+    guards: std::collections::HashSet<Guard>,
+    values: Vec<f64>,
+}
+
+/// Entries [`FeasibleBlocks`] keeps (the oldest go first).
+const FEASIBLE_BLOCKS_KEPT: usize = 16;
+
+impl FeasibleBlocks {
+    /// Forgets everything unless `shape` is the shape of the entries.
+    fn enter(&mut self, shape: (usize, Vec<usize>, bool)) {
+        if self.shape.as_ref() != Some(&shape) {
+            self.shape = Some(shape);
+            self.entries.clear();
+        }
+    }
+    fn find(&self, vars: &[usize], guards: &[Guard]) -> Option<&[f64]> {
+        self.entries
+            .iter()
+            .find(|e| e.vars == vars && guards.iter().all(|g| e.guards.contains(g)))
+            .map(|e| e.values.as_slice())
+    }
+    fn insert(&mut self, vars: &[usize], guards: &[Guard], values: &[f64]) {
+        if self.entries.len() == FEASIBLE_BLOCKS_KEPT {
+            self.entries.pop_front();
+        }
+        self.entries.push_back(FeasibleBlock {
+            vars: vars.to_vec(),
+            guards: guards.iter().copied().collect(),
+            values: values.to_vec(),
+        });
+    }
 }
 
 /// Variable layout of one LP: per robot, x_0..x_T then u_0..u_{T−1}, then (with
@@ -321,7 +373,17 @@ pub fn solve(world: &World, query: &Query, stats: &mut ConvexStats) -> LpOutcome
     for (g, guard) in query.guards.iter().enumerate() {
         guard_rows(world, &layout, guard, g, &mut rows);
     }
-    let outcome = run_clarabel(world, &layout, &rows, query.guards.len());
+    let memo = (!query.objective).then(|| {
+        stats
+            .feasible_blocks
+            .enter((query.horizon, query.robots.to_vec(), query.free_start));
+        (
+            query.guards,
+            &mut stats.feasible_blocks,
+            &mut stats.blocks_reused,
+        )
+    });
+    let outcome = run_clarabel(world, &layout, &rows, query.guards.len(), memo);
     let elapsed = start.elapsed();
     stats.solves += 1;
     stats.time += elapsed;
@@ -377,7 +439,7 @@ pub fn solve_soft_separations(
         }
     }
     layout.slacks = first_slack..layout.n_vars;
-    let outcome = run_clarabel(world, &layout, &rows, guards.len());
+    let outcome = run_clarabel(world, &layout, &rows, guards.len(), None);
     stats.solves += 1;
     stats.time += start.elapsed();
     match outcome {
@@ -536,7 +598,16 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
     }
 }
 
-fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) -> LpOutcome {
+/// Solves the rows block by block; with `memo` (the program's guards, the
+/// recent feasible blocks and a counter), a block already feasible under a
+/// superset of the guards is not solved again.
+fn run_clarabel(
+    world: &World,
+    layout: &Layout,
+    rows: &Rows,
+    n_guards: usize,
+    mut memo: Option<(&[Guard], &mut FeasibleBlocks, &mut usize)>,
+) -> LpOutcome {
     let n = layout.n_vars;
     let mut q = vec![0.0; n];
     if layout.with_objective {
@@ -560,9 +631,21 @@ fn run_clarabel(world: &World, layout: &Layout, rows: &Rows, n_guards: usize) ->
     // often decided by its first block at a fraction of the cost.
     let blocks = independent_blocks(n, &all);
     for block in blocks {
+        if let Some((guards, known, reused)) = memo.as_mut() {
+            if let Some(values) = known.find(&block.vars, guards) {
+                for (v, value) in block.vars.iter().zip(values) {
+                    x[*v] = *value;
+                }
+                **reused += 1;
+                continue;
+            }
+        }
         let local = solve_block(&all, n_eq, &block, &q);
         match local {
             BlockOutcome::Solved(values) => {
+                if let Some((guards, known, _)) = memo.as_mut() {
+                    known.insert(&block.vars, guards, &values);
+                }
                 for (v, value) in block.vars.iter().zip(values) {
                     x[*v] = value;
                 }
@@ -1323,6 +1406,28 @@ mod tests {
     }
 
     #[test]
+    fn a_feasible_block_answers_for_subsets_of_its_guards_only() {
+        let cell = |t| Guard::InCell {
+            robot: 0,
+            t,
+            cell: 0,
+        };
+        let mut known = FeasibleBlocks::default();
+        known.enter((3, vec![0], false));
+        known.insert(&[0, 1], &[cell(1), cell(2)], &[0.5, 1.5]);
+        assert_eq!(known.find(&[0, 1], &[cell(2)]), Some(&[0.5, 1.5][..]));
+        assert_eq!(
+            known.find(&[0, 1], &[cell(1), cell(3)]),
+            None,
+            "not a subset"
+        );
+        assert_eq!(known.find(&[0, 2], &[cell(1)]), None, "other variables");
+        // Another shape of program forgets everything.
+        known.enter((4, vec![0], false));
+        assert_eq!(known.find(&[0, 1], &[cell(2)]), None);
+    }
+
+    #[test]
     fn an_infeasible_block_alone_carries_the_farkas_weights() {
         let world = World::from_file("worlds/cross-2.toml").expect("shipped world loads");
         let layout = bare_layout(&world, 3);
@@ -1334,7 +1439,7 @@ mod tests {
         rows.le(vec![(1, -1.0)], 0.0, Some(0));
         rows.le(vec![(2, 1.0)], -1.0, Some(1));
         rows.le(vec![(2, -1.0)], 0.0, Some(2));
-        match run_clarabel(&world, &layout, &rows, 3) {
+        match run_clarabel(&world, &layout, &rows, 3, None) {
             LpOutcome::Infeasible { weights } => {
                 assert_eq!(
                     weights[0], 0.0,
@@ -1347,7 +1452,7 @@ mod tests {
         // Without guard 2 both blocks are feasible, and so is the program.
         rows.le.pop();
         assert!(matches!(
-            run_clarabel(&world, &layout, &rows, 3),
+            run_clarabel(&world, &layout, &rows, 3, None),
             LpOutcome::Feasible(_)
         ));
     }
