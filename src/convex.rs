@@ -640,6 +640,10 @@ fn run_clarabel(
                 continue;
             }
         }
+        // A variable no row constrains, at no cost: any value will do.
+        if block.rows.is_empty() && block.vars.iter().all(|&v| q[v] == 0.0) {
+            continue;
+        }
         let local = solve_block(&all, n_eq, &block, &q);
         match local {
             BlockOutcome::Solved(values) => {
@@ -1430,7 +1434,8 @@ mod tests {
     #[test]
     fn an_infeasible_block_alone_carries_the_farkas_weights() {
         let world = World::from_file("worlds/cross-2.toml").expect("shipped world loads");
-        let layout = bare_layout(&world, 3);
+        // Variable 3 is in no row: a block of its own that needs no solve.
+        let layout = bare_layout(&world, 4);
         // Block {0, 1}: x0 + x1 = 1, x0, x1 ≥ 0 (guard 0), feasible.
         // Block {2}: x2 ≤ −1 (guard 1) and x2 ≥ 0 (guard 2), infeasible.
         let mut rows = Rows::default();
