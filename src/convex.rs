@@ -204,7 +204,8 @@ pub enum LpOutcome {
     Failed(String),
 }
 
-/// Counters for the convex side, for the solver statistics.
+/// Counters for the convex side, for the solver statistics, and the recent
+/// feasible blocks that spare programs (keep one per search).
 #[derive(Debug, Clone, Default)]
 pub struct ConvexStats {
     /// Number of LP solves.
@@ -227,7 +228,7 @@ pub struct ConvexStats {
 /// never solved again.
 #[derive(Debug, Clone, Default)]
 struct FeasibleBlocks {
-    shape: Option<(usize, Vec<usize>, bool)>,
+    shape: Option<Shape>,
     entries: std::collections::VecDeque<FeasibleBlock>,
 }
 
@@ -238,12 +239,17 @@ struct FeasibleBlock {
     values: Vec<f64>,
 }
 
+/// What fixes a program's variables and unguarded rows: the world (by
+/// address, so that counters reused for another world forget), the horizon,
+/// the robots and whether the start is free.
+type Shape = (usize, usize, Vec<usize>, bool);
+
 /// Entries [`FeasibleBlocks`] keeps (the oldest go first).
 const FEASIBLE_BLOCKS_KEPT: usize = 16;
 
 impl FeasibleBlocks {
     /// Forgets everything unless `shape` is the shape of the entries.
-    fn enter(&mut self, shape: (usize, Vec<usize>, bool)) {
+    fn enter(&mut self, shape: Shape) {
         if self.shape.as_ref() != Some(&shape) {
             self.shape = Some(shape);
             self.entries.clear();
@@ -374,9 +380,12 @@ pub fn solve(world: &World, query: &Query, stats: &mut ConvexStats) -> LpOutcome
         guard_rows(world, &layout, guard, g, &mut rows);
     }
     let memo = (!query.objective).then(|| {
-        stats
-            .feasible_blocks
-            .enter((query.horizon, query.robots.to_vec(), query.free_start));
+        stats.feasible_blocks.enter((
+            std::ptr::from_ref(world) as usize,
+            query.horizon,
+            query.robots.to_vec(),
+            query.free_start,
+        ));
         (
             query.guards,
             &mut stats.feasible_blocks,
@@ -1417,7 +1426,7 @@ mod tests {
             cell: 0,
         };
         let mut known = FeasibleBlocks::default();
-        known.enter((3, vec![0], false));
+        known.enter((1, 3, vec![0], false));
         known.insert(&[0, 1], &[cell(1), cell(2)], &[0.5, 1.5]);
         assert_eq!(known.find(&[0, 1], &[cell(2)]), Some(&[0.5, 1.5][..]));
         assert_eq!(
@@ -1427,7 +1436,7 @@ mod tests {
         );
         assert_eq!(known.find(&[0, 2], &[cell(1)]), None, "other variables");
         // Another shape of program forgets everything.
-        known.enter((4, vec![0], false));
+        known.enter((1, 4, vec![0], false));
         assert_eq!(known.find(&[0, 1], &[cell(2)]), None);
     }
 
