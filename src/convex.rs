@@ -216,7 +216,7 @@ pub struct ConvexStats {
     pub final_lp_time: Duration,
     /// Blocks solved feasible by recent programs of one shape (see [`FeasibleBlocks`]).
     feasible_blocks: FeasibleBlocks,
-    /// Blocks whose answer came from [`FeasibleBlocks`] instead of clarabel.
+    /// Blocks whose answer came from an earlier feasible block instead of clarabel.
     pub blocks_reused: usize,
 }
 
