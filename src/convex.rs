@@ -216,8 +216,6 @@ pub struct ConvexStats {
     pub final_lp_time: Duration,
     /// Blocks solved feasible by recent programs of one shape (see [`FeasibleBlocks`]).
     feasible_blocks: FeasibleBlocks,
-    /// Blocks whose answer came from an earlier feasible block instead of clarabel.
-    pub blocks_reused: usize,
 }
 
 /// Recent feasible blocks of programs of one shape (horizon, robots, start),
@@ -386,11 +384,7 @@ pub fn solve(world: &World, query: &Query, stats: &mut ConvexStats) -> LpOutcome
             query.robots.to_vec(),
             query.free_start,
         ));
-        (
-            query.guards,
-            &mut stats.feasible_blocks,
-            &mut stats.blocks_reused,
-        )
+        (query.guards, &mut stats.feasible_blocks)
     });
     let outcome = run_clarabel(world, &layout, &rows, query.guards.len(), memo);
     let elapsed = start.elapsed();
@@ -607,15 +601,15 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
     }
 }
 
-/// Solves the rows block by block; with `memo` (the program's guards, the
-/// recent feasible blocks and a counter), a block already feasible under a
-/// superset of the guards is not solved again.
+/// Solves the rows block by block; with `memo` (the program's guards and
+/// the recent feasible blocks), a block already feasible under a superset of
+/// the guards is not solved again.
 fn run_clarabel(
     world: &World,
     layout: &Layout,
     rows: &Rows,
     n_guards: usize,
-    mut memo: Option<(&[Guard], &mut FeasibleBlocks, &mut usize)>,
+    mut memo: Option<(&[Guard], &mut FeasibleBlocks)>,
 ) -> LpOutcome {
     let n = layout.n_vars;
     let mut q = vec![0.0; n];
@@ -640,12 +634,11 @@ fn run_clarabel(
     // often decided by its first block at a fraction of the cost.
     let blocks = independent_blocks(n, &all);
     for block in blocks {
-        if let Some((guards, known, reused)) = memo.as_mut() {
+        if let Some((guards, known)) = memo.as_mut() {
             if let Some(values) = known.find(&block.vars, guards) {
                 for (v, value) in block.vars.iter().zip(values) {
                     x[*v] = *value;
                 }
-                **reused += 1;
                 continue;
             }
         }
@@ -656,7 +649,7 @@ fn run_clarabel(
         let local = solve_block(&all, n_eq, &block, &q);
         match local {
             BlockOutcome::Solved(values) => {
-                if let Some((guards, known, _)) = memo.as_mut() {
+                if let Some((guards, known)) = memo.as_mut() {
                     known.insert(&block.vars, guards, &values);
                 }
                 for (v, value) in block.vars.iter().zip(values) {
@@ -699,7 +692,7 @@ fn run_clarabel(
     LpOutcome::Feasible(traj)
 }
 
-/// Variables linked by rows, and those rows (indices into the equalities
+/// Variables linked by rows (sorted), and those rows (indices into the equalities
 /// followed by the inequalities, in order, so equalities come first).
 struct Block {
     vars: Vec<usize>,
@@ -717,19 +710,11 @@ fn independent_blocks(n: usize, rows: &[&Row]) -> Vec<Block> {
         }
         v
     }
-    // A zero coefficient (the y term of a vertical edge's half-plane) links nothing.
-    let linked = |terms: &[(usize, f64)]| -> Vec<usize> {
-        terms
-            .iter()
-            .filter(|&&(_, c)| c != 0.0)
-            .map(|&(v, _)| v)
-            .collect()
-    };
     for (terms, _, _) in rows {
-        let vars = linked(terms);
-        if let Some(&first) = vars.first() {
+        let mut vars = linked(terms);
+        if let Some(first) = vars.next() {
             let a = root(&mut parent, first);
-            for &v in &vars[1..] {
+            for v in vars {
                 let b = root(&mut parent, v);
                 if a != b {
                     parent[b] = a;
@@ -754,11 +739,17 @@ fn independent_blocks(n: usize, rows: &[&Row]) -> Vec<Block> {
         // A row without terms constrains nothing the solver can move; it is
         // kept in the first block, where clarabel judges `0 = b` or `0 ≤ b`.
         let b = linked(terms)
-            .first()
-            .map_or(0, |&v| index_of_root[root(&mut parent, v)]);
+            .next()
+            .map_or(0, |v| index_of_root[root(&mut parent, v)]);
         blocks[b].rows.push(r);
     }
     blocks
+}
+
+/// The variables of a row that it links: a zero coefficient (the y term of a
+/// vertical edge's half-plane) links nothing.
+fn linked(terms: &[(usize, f64)]) -> impl Iterator<Item = usize> + '_ {
+    terms.iter().filter(|&&(_, c)| c != 0.0).map(|&(v, _)| v)
 }
 
 /// What clarabel said about one block.
@@ -771,10 +762,6 @@ enum BlockOutcome {
 }
 
 fn solve_block(rows: &[&Row], n_eq: usize, block: &Block, q_full: &[f64]) -> BlockOutcome {
-    let mut local = std::collections::HashMap::with_capacity(block.vars.len());
-    for (k, &v) in block.vars.iter().enumerate() {
-        local.insert(v, k);
-    }
     let n = block.vars.len();
     let m = block.rows.len();
     let (mut ri, mut ci, mut vals, mut b) = (vec![], vec![], vec![], vec![]);
@@ -785,9 +772,13 @@ fn solve_block(rows: &[&Row], n_eq: usize, block: &Block, q_full: &[f64]) -> Blo
             eq_rows += 1;
         }
         for &(c, v) in terms.iter().filter(|&&(_, v)| v != 0.0) {
+            // Every variable a row links is in the row's block, whose
+            // variables are sorted.
+            let Ok(local) = block.vars.binary_search(&c) else {
+                return BlockOutcome::Failed(format!("variable {c} outside its row's block"));
+            };
             ri.push(k);
-            // Every variable of a row with a nonzero coefficient is in the row's block.
-            ci.push(local[&c]);
+            ci.push(local);
             vals.push(v);
         }
         b.push(*rhs);

@@ -1207,7 +1207,8 @@ fn order_step(world: &World) -> f64 {
 const ORDER_SLACK: f64 = 1e-8;
 
 /// The order literals of one sample: `levels[i][axis][m − 1]` is "robot i's
-/// coordinate along `axis` is at least the workspace's low edge plus m·ε".
+/// coordinate along `axis` is at least the order origin plus m levels" (see
+/// [`order_origin`] and [`order_step`]).
 #[derive(Debug, Clone)]
 struct OrderAnchor {
     levels: Vec<[Vec<Lit>; 2]>,
