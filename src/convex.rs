@@ -205,7 +205,7 @@ pub enum LpOutcome {
 }
 
 /// Counters for the convex side, for the solver statistics, and the recent
-/// feasible blocks that spare programs (keep one per search).
+/// solutions that spare programs (keep one per search).
 #[derive(Debug, Clone, Default)]
 pub struct ConvexStats {
     /// Number of LP solves.
@@ -214,60 +214,125 @@ pub struct ConvexStats {
     pub time: Duration,
     /// Time of the last feasible solve with objective (the final plan's LP).
     pub final_lp_time: Duration,
-    /// Blocks solved feasible by recent programs of one shape (see [`FeasibleBlocks`]).
-    feasible_blocks: FeasibleBlocks,
+    /// Solutions of recent blocks, tried on a block before it is solved (see [`RecentSolutions`]).
+    recent: RecentSolutions,
 }
 
-/// Recent feasible blocks of programs of one shape (horizon, robots, start),
-/// with the guards they were solved under. A block of the same variables
-/// under a subset of those guards has a subset of the rows, so the same
-/// values satisfy it: the deletion filter and the Farkas support test subsets
-/// of one set, and the block of the axis that is not in conflict is then
-/// never solved again.
+/// What a variable of a program is, whatever the program's horizon and
+/// robots: so that a solution of one program can be tried on another.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct VarKey {
+    robot: usize,
+    /// An input u_t rather than a state x_t.
+    input: bool,
+    /// The sample.
+    t: usize,
+    /// The component of the state or input.
+    k: usize,
+}
+
+/// The feasible solutions of recent blocks, by [`VarKey`], most recently
+/// useful first. A feasibility program's block is checked against them
+/// before it is solved: one that satisfies every row of the block answers
+/// it. The deletion filter and the Farkas support test subsets of one set,
+/// consecutive proposals share most of their cells, and a prefix of a
+/// longer program's solution satisfies the shorter program; so the block of
+/// the axis that is not in conflict, or of the robot whose cells did not
+/// change, is rarely solved twice. A solution checked this way can only
+/// claim "feasible", which is never what a certificate rests on, and a plan
+/// is re-checked independently.
 #[derive(Debug, Clone, Default)]
-struct FeasibleBlocks {
-    shape: Option<Shape>,
-    entries: std::collections::VecDeque<FeasibleBlock>,
+struct RecentSolutions {
+    entries: std::collections::VecDeque<KnownSolution>,
 }
 
+/// One block's solution: keys sorted, values in the same order.
 #[derive(Debug, Clone)]
-struct FeasibleBlock {
-    vars: Vec<usize>,
-    guards: std::collections::HashSet<Guard>,
+struct KnownSolution {
+    keys: Vec<VarKey>,
     values: Vec<f64>,
 }
 
-/// What fixes a program's variables and unguarded rows: the world (by
-/// address, so that counters reused for another world forget), the horizon,
-/// the robots and whether the start is free.
-type Shape = (usize, usize, Vec<usize>, bool);
-
-/// Entries [`FeasibleBlocks`] keeps (the oldest go first).
-const FEASIBLE_BLOCKS_KEPT: usize = 16;
-
-impl FeasibleBlocks {
-    /// Forgets everything unless `shape` is the shape of the entries.
-    fn enter(&mut self, shape: Shape) {
-        if self.shape.as_ref() != Some(&shape) {
-            self.shape = Some(shape);
-            self.entries.clear();
-        }
+impl KnownSolution {
+    fn value(&self, key: &VarKey) -> Option<f64> {
+        self.keys.binary_search(key).ok().map(|i| self.values[i])
     }
-    fn find(&self, vars: &[usize], guards: &[Guard]) -> Option<&[f64]> {
-        self.entries
-            .iter()
-            .find(|e| e.vars == vars && guards.iter().all(|g| e.guards.contains(g)))
-            .map(|e| e.values.as_slice())
-    }
-    fn insert(&mut self, vars: &[usize], guards: &[Guard], values: &[f64]) {
-        if self.entries.len() == FEASIBLE_BLOCKS_KEPT {
-            self.entries.pop_front();
+}
+
+/// Solutions [`RecentSolutions`] keeps (the least recently useful go first).
+/// fig1-reach-avoid at 10 integrators, dwell 4, the same 2077 LPs each:
+/// 15.6 s with 16, 14.1 s with 64, 13.8 s with 128, 13.2 s with 256; the
+/// teams (fig1-team N = 2 and 4, cross N = 8) are within 3 % from 16 to 256.
+const RECENT_SOLUTIONS_KEPT: usize = 128;
+
+/// How far a known solution may miss a row, relative to the row's scale:
+/// above clarabel's own accuracy (1e-8), far below any margin of the plan.
+const REUSE_TOLERANCE: f64 = 1e-6;
+
+impl RecentSolutions {
+    fn remember(&mut self, mut pairs: Vec<(VarKey, f64)>) {
+        if pairs.is_empty() {
+            return;
         }
-        self.entries.push_back(FeasibleBlock {
-            vars: vars.to_vec(),
-            guards: guards.iter().copied().collect(),
-            values: values.to_vec(),
+        pairs.sort_unstable_by_key(|a| a.0);
+        if self.entries.len() == RECENT_SOLUTIONS_KEPT {
+            self.entries.pop_back();
+        }
+        self.entries.push_front(KnownSolution {
+            keys: pairs.iter().map(|p| p.0).collect(),
+            values: pairs.iter().map(|p| p.1).collect(),
         });
+    }
+
+    /// Values (in `block.vars`' order, `keys` being their keys) of a known
+    /// solution that satisfies every row of the block; the guarded rows,
+    /// where programs differ, are checked first.
+    fn satisfying(
+        &mut self,
+        keys: &[Option<VarKey>],
+        block: &Block,
+        rows: &[&Row],
+        n_eq: usize,
+    ) -> Option<Vec<f64>> {
+        let key_of = |v: usize| -> Option<VarKey> {
+            let j = block.vars.binary_search(&v).ok()?;
+            keys[j]
+        };
+        let holds = |known: &KnownSolution, r: usize| -> bool {
+            let (terms, rhs, _) = rows[r];
+            let mut lhs = 0.0;
+            let mut scale = rhs.abs().max(1.0);
+            for &(v, a) in terms {
+                if a == 0.0 {
+                    continue;
+                }
+                let Some(x) = key_of(v).and_then(|k| known.value(&k)) else {
+                    return false;
+                };
+                lhs += a * x;
+                scale = scale.max((a * x).abs());
+            }
+            let miss = if r < n_eq {
+                (lhs - rhs).abs()
+            } else {
+                lhs - rhs
+            };
+            miss <= REUSE_TOLERANCE * scale
+        };
+        // Every variable of a block is in one of its rows (a zero coefficient
+        // links nothing), so a solution that satisfies them all has them all.
+        let found = self.entries.iter().position(|known| {
+            let guarded = block.rows.iter().filter(|&&r| rows[r].2.is_some());
+            let unguarded = block.rows.iter().filter(|&&r| rows[r].2.is_none());
+            guarded.chain(unguarded).all(|&r| holds(known, r))
+        })?;
+        let known = self.entries.remove(found)?;
+        let values: Option<Vec<f64>> = keys
+            .iter()
+            .map(|k| k.and_then(|k| known.value(&k)))
+            .collect();
+        self.entries.push_front(known);
+        values
     }
 }
 
@@ -324,6 +389,34 @@ impl Layout {
         let r = &world.robots[i];
         self.offset[i] + (self.horizon + 1) * r.state_dim() + (self.horizon + t) * r.input_dim() + k
     }
+    /// What variable `v` is; `None` for the objective's |u| bounds and the
+    /// slacks, which mean something in this program only.
+    fn key(&self, world: &World, v: usize) -> Option<VarKey> {
+        let &robot = self
+            .robots
+            .iter()
+            .filter(|&&i| self.offset[i] <= v)
+            .max_by_key(|&&i| self.offset[i])?;
+        let r = &world.robots[robot];
+        let (n, m) = (r.state_dim(), r.input_dim());
+        let local = v - self.offset[robot];
+        let states = (self.horizon + 1) * n;
+        if local < states {
+            return Some(VarKey {
+                robot,
+                input: false,
+                t: local / n,
+                k: local % n,
+            });
+        }
+        let local = local - states;
+        (local < self.horizon * m).then(|| VarKey {
+            robot,
+            input: true,
+            t: local / m,
+            k: local % m,
+        })
+    }
     fn pos(&self, world: &World, i: usize, t: usize, axis: usize) -> usize {
         self.x(world, i, t, world.robots[i].position_index[axis])
     }
@@ -377,16 +470,9 @@ pub fn solve(world: &World, query: &Query, stats: &mut ConvexStats) -> LpOutcome
     for (g, guard) in query.guards.iter().enumerate() {
         guard_rows(world, &layout, guard, g, &mut rows);
     }
-    let memo = (!query.objective).then(|| {
-        stats.feasible_blocks.enter((
-            std::ptr::from_ref(world) as usize,
-            query.horizon,
-            query.robots.to_vec(),
-            query.free_start,
-        ));
-        (query.guards, &mut stats.feasible_blocks)
-    });
-    let outcome = run_clarabel(world, &layout, &rows, query.guards.len(), memo);
+    let reuse = !query.objective;
+    let recent = &mut stats.recent;
+    let outcome = run_clarabel(world, &layout, &rows, query.guards.len(), recent, reuse);
     let elapsed = start.elapsed();
     stats.solves += 1;
     stats.time += elapsed;
@@ -442,7 +528,14 @@ pub fn solve_soft_separations(
         }
     }
     layout.slacks = first_slack..layout.n_vars;
-    let outcome = run_clarabel(world, &layout, &rows, guards.len(), None);
+    let outcome = run_clarabel(
+        world,
+        &layout,
+        &rows,
+        guards.len(),
+        &mut stats.recent,
+        false,
+    );
     stats.solves += 1;
     stats.time += start.elapsed();
     match outcome {
@@ -601,15 +694,17 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
     }
 }
 
-/// Solves the rows block by block; with `memo` (the program's guards and
-/// the recent feasible blocks), a block already feasible under a superset of
-/// the guards is not solved again.
+/// Solves the rows block by block. Every block solved feasible is
+/// remembered in `recent`; with `reuse` (a feasibility program, where any
+/// feasible point will do), a block that a remembered solution satisfies is
+/// not solved.
 fn run_clarabel(
     world: &World,
     layout: &Layout,
     rows: &Rows,
     n_guards: usize,
-    mut memo: Option<(&[Guard], &mut FeasibleBlocks)>,
+    recent: &mut RecentSolutions,
+    reuse: bool,
 ) -> LpOutcome {
     let n = layout.n_vars;
     let mut q = vec![0.0; n];
@@ -634,24 +729,27 @@ fn run_clarabel(
     // often decided by its first block at a fraction of the cost.
     let blocks = independent_blocks(n, &all);
     for block in blocks {
-        if let Some((guards, known)) = memo.as_mut() {
-            if let Some(values) = known.find(&block.vars, guards) {
-                for (v, value) in block.vars.iter().zip(values) {
-                    x[*v] = *value;
-                }
-                continue;
-            }
-        }
         // A variable no row constrains, at no cost: any value will do.
         if block.rows.is_empty() && block.vars.iter().all(|&v| q[v] == 0.0) {
             continue;
         }
+        let keys: Vec<Option<VarKey>> = block.vars.iter().map(|&v| layout.key(world, v)).collect();
+        if reuse {
+            if let Some(values) = recent.satisfying(&keys, &block, &all, n_eq) {
+                for (v, value) in block.vars.iter().zip(values) {
+                    x[*v] = value;
+                }
+                continue;
+            }
+        }
         let local = solve_block(&all, n_eq, &block, &q);
         match local {
             BlockOutcome::Solved(values) => {
-                if let Some((guards, known)) = memo.as_mut() {
-                    known.insert(&block.vars, guards, &values);
-                }
+                let known = keys
+                    .iter()
+                    .zip(&values)
+                    .filter_map(|(k, &x)| Some(((*k)?, x)));
+                recent.remember(known.collect());
                 for (v, value) in block.vars.iter().zip(values) {
                     x[*v] = value;
                 }
@@ -1410,25 +1508,64 @@ mod tests {
     }
 
     #[test]
-    fn a_feasible_block_answers_for_subsets_of_its_guards_only() {
-        let cell = |t| Guard::InCell {
+    fn a_variable_has_the_same_key_at_every_horizon() {
+        let world = World::from_file("worlds/cross-2.toml").expect("shipped world loads");
+        let short = Layout::new(&world, 2, &[0, 1], false);
+        let long = Layout::new(&world, 3, &[0, 1], true);
+        for (i, t, k) in [(0, 0, 0), (0, 1, 3), (1, 1, 2)] {
+            let key = short.key(&world, short.x(&world, i, t, k));
+            assert_eq!(key, long.key(&world, long.x(&world, i, t, k)));
+            assert_eq!(key.map(|k| (k.robot, k.input, k.t)), Some((i, false, t)));
+            let input = short.key(&world, short.u(&world, i, t, 1));
+            assert_eq!(input, long.key(&world, long.u(&world, i, t, 1)));
+            assert_eq!(input.map(|k| (k.robot, k.input, k.k)), Some((i, true, 1)));
+        }
+        // The objective's |u| bounds mean nothing outside their program.
+        assert_eq!(long.key(&world, long.s(&world, 1, 0, 0)), None);
+    }
+
+    #[test]
+    fn a_known_solution_answers_only_the_blocks_it_satisfies() {
+        let key = |t| VarKey {
             robot: 0,
+            input: false,
             t,
-            cell: 0,
+            k: 0,
         };
-        let mut known = FeasibleBlocks::default();
-        known.enter((1, 3, vec![0], false));
-        known.insert(&[0, 1], &[cell(1), cell(2)], &[0.5, 1.5]);
-        assert_eq!(known.find(&[0, 1], &[cell(2)]), Some(&[0.5, 1.5][..]));
+        let mut recent = RecentSolutions::default();
+        recent.remember(vec![(key(1), 1.5), (key(0), 0.5), (key(2), 3.0)]);
+        let block = Block {
+            vars: vec![4, 7],
+            rows: vec![0, 1],
+        };
+        let keys = [Some(key(0)), Some(key(1))];
+        // x4 + x7 = 2 and x4 ≤ 1: the known 0.5, 1.5 satisfy it.
+        let fits = [
+            (vec![(4, 1.0), (7, 1.0)], 2.0, None),
+            (vec![(4, 1.0)], 1.0, Some(0)),
+        ];
+        let fits: Vec<&Row> = fits.iter().collect();
         assert_eq!(
-            known.find(&[0, 1], &[cell(1), cell(3)]),
-            None,
-            "not a subset"
+            recent.satisfying(&keys, &block, &fits, 1),
+            Some(vec![0.5, 1.5])
         );
-        assert_eq!(known.find(&[0, 2], &[cell(1)]), None, "other variables");
-        // Another shape of program forgets everything.
-        known.enter((1, 4, vec![0], false));
-        assert_eq!(known.find(&[0, 1], &[cell(2)]), None);
+        // x4 ≥ 0.6 (a guard's row) is missed by more than the tolerance.
+        let misses = [
+            (vec![(4, 1.0), (7, 1.0)], 2.0, None),
+            (vec![(4, -1.0)], -0.6, Some(0)),
+        ];
+        let misses: Vec<&Row> = misses.iter().collect();
+        assert_eq!(recent.satisfying(&keys, &block, &misses, 1), None);
+        // A miss within the tolerance is clarabel's own accuracy, and fits.
+        let close = [
+            (vec![(4, 1.0), (7, 1.0)], 2.0 + 1e-9, None),
+            (vec![(4, 1.0)], 1.0, Some(0)),
+        ];
+        let close: Vec<&Row> = close.iter().collect();
+        assert!(recent.satisfying(&keys, &block, &close, 1).is_some());
+        // A variable the solution does not know (a later sample) is no answer.
+        let unknown = [Some(key(0)), Some(key(5))];
+        assert_eq!(recent.satisfying(&unknown, &block, &fits, 1), None);
     }
 
     #[test]
@@ -1444,7 +1581,14 @@ mod tests {
         rows.le(vec![(1, -1.0)], 0.0, Some(0));
         rows.le(vec![(2, 1.0)], -1.0, Some(1));
         rows.le(vec![(2, -1.0)], 0.0, Some(2));
-        match run_clarabel(&world, &layout, &rows, 3, None) {
+        match run_clarabel(
+            &world,
+            &layout,
+            &rows,
+            3,
+            &mut RecentSolutions::default(),
+            false,
+        ) {
             LpOutcome::Infeasible { weights } => {
                 assert_eq!(
                     weights[0], 0.0,
@@ -1457,7 +1601,14 @@ mod tests {
         // Without guard 2 both blocks are feasible, and so is the program.
         rows.le.pop();
         assert!(matches!(
-            run_clarabel(&world, &layout, &rows, 3, None),
+            run_clarabel(
+                &world,
+                &layout,
+                &rows,
+                3,
+                &mut RecentSolutions::default(),
+                false
+            ),
             LpOutcome::Feasible(_)
         ));
     }
