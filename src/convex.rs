@@ -294,45 +294,72 @@ impl RecentSolutions {
         rows: &[&Row],
         n_eq: usize,
     ) -> Option<Vec<f64>> {
-        let key_of = |v: usize| -> Option<VarKey> {
-            let j = block.vars.binary_search(&v).ok()?;
-            keys[j]
-        };
-        let holds = |known: &KnownSolution, r: usize| -> bool {
-            let (terms, rhs, _) = rows[r];
-            let mut lhs = 0.0;
-            let mut scale = rhs.abs().max(1.0);
-            for &(v, a) in terms {
-                if a == 0.0 {
-                    continue;
-                }
-                let Some(x) = key_of(v).and_then(|k| known.value(&k)) else {
-                    return false;
-                };
-                lhs += a * x;
-                scale = scale.max((a * x).abs());
-            }
-            let miss = if r < n_eq {
-                (lhs - rhs).abs()
-            } else {
-                lhs - rhs
-            };
-            miss <= REUSE_TOLERANCE * scale
-        };
-        // Every variable of a block is in one of its rows (a zero coefficient
-        // links nothing), so a solution that satisfies them all has them all.
-        let found = self.entries.iter().position(|known| {
-            let guarded = block.rows.iter().filter(|&&r| rows[r].2.is_some());
-            let unguarded = block.rows.iter().filter(|&&r| rows[r].2.is_none());
-            guarded.chain(unguarded).all(|&r| holds(known, r))
-        })?;
-        let known = self.entries.remove(found)?;
-        let values: Option<Vec<f64>> = keys
+        let keys: Option<Vec<VarKey>> = keys.iter().copied().collect();
+        let keys = keys?;
+        let (&first, &last) = (keys.iter().min()?, keys.iter().max()?);
+        // The block's rows over the positions of its variables, the guarded
+        // rows (where programs differ) first, flattened once for all tries.
+        let mut order: Vec<usize> = block
+            .rows
             .iter()
-            .map(|k| k.and_then(|k| known.value(&k)))
+            .copied()
+            .filter(|&r| rows[r].2.is_some())
             .collect();
-        self.entries.push_front(known);
-        values
+        order.extend(block.rows.iter().copied().filter(|&r| rows[r].2.is_none()));
+        let mut terms: Vec<(usize, f64)> = vec![];
+        let mut ends: Vec<(usize, f64, bool)> = vec![];
+        for &r in &order {
+            let (row_terms, rhs, _) = rows[r];
+            for &(v, a) in row_terms.iter().filter(|t| t.1 != 0.0) {
+                terms.push((block.vars.binary_search(&v).ok()?, a));
+            }
+            ends.push((terms.len(), *rhs, r < n_eq));
+        }
+        let n_guarded = order.iter().filter(|&&r| rows[r].2.is_some()).count();
+        // Rows `ends[range]`, with the value of the block's j-th variable from `x`.
+        let hold = |range: std::ops::Range<usize>, x: &dyn Fn(usize) -> Option<f64>| -> bool {
+            let mut from = if range.start == 0 {
+                0
+            } else {
+                ends[range.start - 1].0
+            };
+            ends[range].iter().all(|&(to, rhs, eq)| {
+                let mut lhs = 0.0;
+                let mut scale = rhs.abs().max(1.0);
+                for &(j, a) in &terms[from..to] {
+                    let Some(x) = x(j) else {
+                        return false;
+                    };
+                    lhs += a * x;
+                    scale = scale.max((a * x).abs());
+                }
+                from = to;
+                let miss = if eq { (lhs - rhs).abs() } else { lhs - rhs };
+                miss <= REUSE_TOLERANCE * scale
+            })
+        };
+        let mut found = None;
+        for (e, known) in self.entries.iter().enumerate() {
+            let covers = known.keys.first().is_some_and(|k| *k <= first)
+                && known.keys.last().is_some_and(|k| *k >= last);
+            if !covers {
+                continue;
+            }
+            // The guarded rows first, looking up only their variables.
+            if !hold(0..n_guarded, &|j| known.value(&keys[j])) {
+                continue;
+            }
+            let values: Option<Vec<f64>> = keys.iter().map(|k| known.value(k)).collect();
+            if let Some(values) = values.filter(|x| hold(n_guarded..ends.len(), &|j| Some(x[j]))) {
+                found = Some((e, values));
+                break;
+            }
+        }
+        let (e, values) = found?;
+        if let Some(known) = self.entries.remove(e) {
+            self.entries.push_front(known);
+        }
+        Some(values)
     }
 }
 
