@@ -261,9 +261,11 @@ impl KnownSolution {
 
 /// Solutions [`RecentSolutions`] keeps (the least recently useful go first).
 /// fig1-reach-avoid at 10 integrators, dwell 4, the same 2077 LPs each:
-/// 15.6 s with 16, 14.1 s with 64, 13.8 s with 128, 13.2 s with 256; the
-/// teams (fig1-team N = 2 and 4, cross N = 8) are within 3 % from 16 to 256.
-const RECENT_SOLUTIONS_KEPT: usize = 128;
+/// 15.6 s with 16, 14.1 s with 64, 13.8 s with 128, 13.2 s with 256; with
+/// the guarded rows tried first, 13.3 s with 128, 12.6 s with 256 and
+/// 1024. The teams (fig1-team N = 2 and 4, cross N = 8) are within 3 %
+/// from 16 to 1024.
+const RECENT_SOLUTIONS_KEPT: usize = 256;
 
 /// How far a known solution may miss a row, relative to the row's scale:
 /// above clarabel's own accuracy (1e-8), far below any margin of the plan.
