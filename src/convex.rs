@@ -1069,18 +1069,23 @@ fn deletion_filter(
 }
 
 /// The shortest window that `infeasible` finds infeasible, with its Farkas
-/// weights: sizes of 1, 2, 4, … steps up to `widest`, then a bisection
+/// weights: sizes of 2, 4, 8, … steps up to `widest`, then a bisection
 /// between the last feasible size and the first infeasible one, so that the
 /// programs stay about as long as the answer. `window(s)` must grow with `s`
 /// (and infeasibility with it); a size that adds no guard to the last
-/// feasible one is feasible too and needs no program.
+/// feasible one, or none to the smallest infeasible one so far, needs no
+/// program.
 fn shortest_window(
     window: impl Fn(usize) -> Vec<usize>,
     widest: usize,
     mut infeasible: impl FnMut(&[usize]) -> Option<Vec<f64>>,
 ) -> Option<(Vec<usize>, Vec<f64>)> {
     let (mut feasible, mut found) = (0usize, None);
-    let mut steps = 1;
+    // A window of one step is next to never infeasible (the window sizes
+    // found on Table I k = 5 at dwell 1 and k = 10 at dwell 4, fig1-team
+    // N = 2 and cross N = 2 k = 5 at dwell 4 are 2 to 24 steps, not once 1),
+    // so the sizes start at 2; a size of 1 is still tried by the bisection.
+    let mut steps = 2.min(widest);
     loop {
         let w = window(steps);
         if w.len() > window(feasible).len() {
@@ -1099,6 +1104,13 @@ fn shortest_window(
     while feasible + 1 < hi {
         let mid = (feasible + hi) / 2;
         let w = window(mid);
+        // The windows grow, so one as long as another is the same set: as
+        // long as the last feasible one, it is feasible; as long as the
+        // infeasible one, it is that program, with its weights.
+        if w.len() == window(hi).len() {
+            hi = mid;
+            continue;
+        }
         let result = (w.len() > window(feasible).len())
             .then(|| infeasible(&w))
             .flatten();
@@ -1534,6 +1546,47 @@ mod tests {
         let owned: Vec<Vec<usize>> = blocks.iter().map(|b| b.rows.clone()).collect();
         // The term-less row stays with the first block.
         assert_eq!(owned, vec![vec![0, 2], vec![1], vec![]]);
+    }
+
+    proptest::proptest! {
+        /// The window search finds the shortest infeasible size, whatever
+        /// it is (1 included, though the doubling starts at 2), with the
+        /// weights of that size's own program, and never runs a program of
+        /// a size that adds no guard to a feasible one.
+        #[test]
+        fn the_shortest_window_is_the_smallest_infeasible_size(
+            widest in 1usize..40,
+            threshold in 1usize..45,
+            // Steps without a guard: windows over them add nothing.
+            empty in proptest::collection::vec(proptest::bool::ANY, 40),
+        ) {
+            // Guard g sits at step g + 1 unless that step is empty; a window
+            // of s steps holds the guards at steps 1..=s.
+            let window = |s: usize| -> Vec<usize> {
+                (0..s).filter(|&g| !empty[g]).collect()
+            };
+            let mut sizes_run = vec![];
+            let found = shortest_window(window, widest, |w| {
+                let size = w.last().map_or(0, |&g| g + 1);
+                sizes_run.push(w.len());
+                (size >= threshold).then(|| vec![size as f64])
+            });
+            // Infeasible exactly when the window reaches the first guard at or after the threshold.
+            let first_infeasible = (threshold..=widest).find(|&s| !empty[s - 1]);
+            match first_infeasible {
+                Some(s) => {
+                    let (w, weights) = found.expect("an infeasible size exists");
+                    proptest::prop_assert_eq!(&w, &window(s));
+                    proptest::prop_assert_eq!(weights, vec![s as f64]);
+                }
+                None => proptest::prop_assert!(found.is_none()),
+            }
+            // No program twice for the same set of guards.
+            let mut distinct = sizes_run.clone();
+            distinct.sort_unstable();
+            distinct.dedup();
+            proptest::prop_assert_eq!(distinct.len(), sizes_run.len());
+        }
     }
 
     #[test]
