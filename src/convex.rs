@@ -296,6 +296,9 @@ impl RecentSolutions {
         rows: &[&Row],
         n_eq: usize,
     ) -> Option<Vec<f64>> {
+        if self.entries.is_empty() {
+            return None;
+        }
         let keys: Option<Vec<VarKey>> = keys.iter().copied().collect();
         let keys = keys?;
         let (&first, &last) = (keys.iter().min()?, keys.iter().max()?);
@@ -1551,8 +1554,8 @@ mod tests {
     proptest::proptest! {
         /// The window search finds the shortest infeasible size, whatever
         /// it is (1 included, though the doubling starts at 2), with the
-        /// weights of that size's own program, and never runs a program of
-        /// a size that adds no guard to a feasible one.
+        /// weights of that size's own program, and never runs one set of
+        /// guards twice.
         #[test]
         fn the_shortest_window_is_the_smallest_infeasible_size(
             widest in 1usize..40,
