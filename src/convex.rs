@@ -264,7 +264,7 @@ impl KnownSolution {
 /// 15.6 s with 16, 14.1 s with 64, 13.8 s with 128, 13.2 s with 256; with
 /// the guarded rows tried first, 13.3 s with 128, 12.6 s with 256 and
 /// 1024. The teams (fig1-team N = 2 and 4, cross N = 8) are within 3 %
-/// from 16 to 1024.
+/// from 64 to 1024 (fig1-team N = 2 also at 16).
 const RECENT_SOLUTIONS_KEPT: usize = 256;
 
 /// How far a known solution may miss a row, relative to the row's scale:
@@ -310,6 +310,7 @@ impl RecentSolutions {
             .copied()
             .filter(|&r| rows[r].2.is_some())
             .collect();
+        let n_guarded = order.len();
         order.extend(block.rows.iter().copied().filter(|&r| rows[r].2.is_none()));
         let mut terms: Vec<(usize, f64)> = vec![];
         let mut ends: Vec<(usize, f64, bool)> = vec![];
@@ -320,7 +321,6 @@ impl RecentSolutions {
             }
             ends.push((terms.len(), *rhs, r < n_eq));
         }
-        let n_guarded = order.iter().filter(|&&r| rows[r].2.is_some()).count();
         // Rows `ends[range]`, with the value of the block's j-th variable from `x`.
         let hold = |range: std::ops::Range<usize>, x: &dyn Fn(usize) -> Option<f64>| -> bool {
             let mut from = if range.start == 0 {
