@@ -7,7 +7,8 @@
 //! of cells closer than ε, since robots in cells ε apart cannot collide.
 //! Separations the cells' geometry rules out are excluded up front, with no
 //! LP: a direction two cells' boxes cannot meet, opposite directions of a
-//! pair on consecutive steps (which share samples), and cycles of three
+//! pair on consecutive steps (which share samples) or on the lasso's last
+//! step and a step holding its loop's first sample, and cycles of three
 //! robots each ahead of the next.
 //! What depends on the horizon L — the loop selectors l_k, InLoop, the LTL
 //! encoding of Biere et al. (linear, with eventualities) — is added once per L
@@ -817,6 +818,7 @@ impl<'w> Encoding<'w> {
             }
             self.guard_of
                 .insert(lk, Guard::LoopClosure { horizon: l, k });
+            self.add_loop_separation_clauses(off, lk, l, k);
             loops.push(Some(lk));
             in_loop.push(il);
         }
@@ -913,6 +915,48 @@ impl<'w> Encoding<'w> {
         );
         for p in 0..self.loop_patterns.len() {
             self.block_loop_pattern(p, horizon);
+        }
+    }
+
+    /// Separations the loop closure l_k of horizon L rules out, without an
+    /// LP. The closure makes the last sample, L·d, the sample (k−1)·d, which
+    /// the separations of steps k−1 and k both hold at (and those of step L
+    /// at L·d): there, opposite directions of one pair contradict. With
+    /// k = 1 that sample is the start, where a direction the starts do not
+    /// already keep is refused at step L. Consecutive steps (k ≥ L − 1) are
+    /// covered by the clauses of [`Self::add_collisions`].
+    fn add_loop_separation_clauses(&mut self, off: Lit, lk: Lit, l: usize, k: usize) {
+        let n = self.world.robots.len();
+        let eps = crate::convex::planned_separation(self.world);
+        for a in 0..n {
+            for b in a + 1..n {
+                let Some(&at_end) = self.separation.get(&(a, b, l)) else {
+                    continue;
+                };
+                if k == 1 {
+                    let (ra, rb) = (&self.world.robots[a], &self.world.robots[b]);
+                    let (pa, pb) = (ra.position(ra.x0.as_slice()), rb.position(rb.x0.as_slice()));
+                    for (dir, &lit) in at_end.iter().enumerate() {
+                        let sign = if dir.is_multiple_of(2) { 1.0 } else { -1.0 };
+                        // Only where the program certainly fails.
+                        if sign * (pa[dir / 2] - pb[dir / 2]) < eps - 1e-9 {
+                            self.clause(&[off, !lk, !lit]);
+                        }
+                    }
+                    continue;
+                }
+                for s in [k - 1, k] {
+                    if s + 1 >= l {
+                        continue;
+                    }
+                    let Some(&there) = self.separation.get(&(a, b, s)) else {
+                        continue;
+                    };
+                    for dir in 0..4 {
+                        self.clause(&[off, !lk, !at_end[dir], !there[dir ^ 1]]);
+                    }
+                }
+            }
         }
     }
 

@@ -350,7 +350,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             // the same cells with those directions are proposed again.
             let mut rounds = 0;
             while world.robots.len() > 1
-                && rounds < REPAIR_ROUNDS
+                && rounds < repair_rounds(world)
                 && !matches!(outcome_team, LpOutcome::Feasible(_))
             {
                 rounds += 1;
@@ -659,12 +659,27 @@ fn separation_hints(
 }
 
 /// Rounds of repair by the team's closest trajectory before a failed
-/// proposal is learnt from. Measured at dwell 4 (one sweep each): with 3
-/// rounds cross N = 8 is solved in 15 s (no plan within 60 s without), and
-/// fig1-team N = 4 takes 69 s instead of 43 s; at its own dwell 6 it is
-/// unchanged (24 s). The other rows move either way, as any change of
-/// proposal order moves them.
+/// proposal is learnt from, at dwell 1. When it was added, at dwell 4 (one
+/// sweep each), 3 rounds solved cross N = 8 in 15 s (no plan within 60 s
+/// without) and took fig1-team N = 4 from 43 to 69 s.
 const REPAIR_ROUNDS: usize = 3;
+
+/// The rounds of repair for this world: none at dwell > 1. There the
+/// directions of the closest trajectory, held over a whole step, rarely
+/// meet the learnt clauses (fig1-team N = 6 at dwell 4: no new proposal
+/// from 201 repairs, which took 21 of its 60 s), and without the repair,
+/// in one pair of runs: cross N = 6 / 7 at dwell 4 2.15 → 1.21 s and 5.5 →
+/// 3.0 s, fig1-team N = 4 at dwell 4 18.3 → 14.0 s, N = 6 at dwell 6
+/// 35.7 → 20.2 s; fig1-team N = 2 at dwell 4 2.24 → 2.50 s. At dwell 1 the
+/// repair pays: cross N = 6 4.7 s against 33.9 s without, N = 8 33 s
+/// against no plan within 60 s.
+fn repair_rounds(world: &World) -> usize {
+    if world.planner.dwell == 1 {
+        REPAIR_ROUNDS
+    } else {
+        0
+    }
+}
 
 /// The whole team's program with the effort objective: the plan's own LP.
 fn solve_team(world: &World, l: usize, guards: &[Guard], convex: &mut ConvexStats) -> LpOutcome {

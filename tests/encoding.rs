@@ -232,6 +232,89 @@ fn geometrically_impossible_separations_are_infeasible_programs() {
     }
 }
 
+/// Opposite directions of one pair at the lasso's last step and at a step
+/// holding the loop's first sample are refused by the SAT side and
+/// infeasible as a program from any start; so is, with the loop back to the
+/// start, a direction at the last step the starts do not keep.
+#[test]
+fn separations_the_loop_closure_rules_out_are_infeasible_programs() {
+    let l = 6;
+    let file = "cross-4 without its mission";
+    let world = cross4_without_mission();
+    let mut enc = Encoding::new(&world);
+    enc.add_horizon(l);
+    let mut stats = ConvexStats::default();
+    let mut allowed_without_loop = 0;
+    let ask = |enc: &mut Encoding, guards: &[Guard]| {
+        let lits: Vec<_> = guards
+            .iter()
+            .map(|g| enc.guard_literal(g).expect("the guard has a literal"))
+            .collect();
+        enc.solve(l, &lits, &SeparationHints::new())
+            .expect("the SAT solver answers")
+    };
+    for (a, b) in [(0, 1), (1, 3)] {
+        for k in 2..=4 {
+            for s in [k - 1, k] {
+                for dir in 0..4 {
+                    let guards = [
+                        Guard::LoopClosure { horizon: l, k },
+                        separation(a, b, l, dir),
+                        separation(a, b, s, dir ^ 1),
+                    ];
+                    assert!(
+                        convex::guards_infeasible(&world, &guards, true, &mut stats),
+                        "{file}: {guards:?} is feasible"
+                    );
+                    assert!(
+                        ask(&mut enc, &guards).is_none(),
+                        "{file}: the SAT side allows {guards:?}"
+                    );
+                    // Without the loop assumed (another loop is free).
+                    if ask(&mut enc, &guards[1..]).is_some() {
+                        allowed_without_loop += 1;
+                    }
+                }
+            }
+        }
+        let (ra, rb) = (&world.robots[a], &world.robots[b]);
+        let (pa, pb) = (ra.position(ra.x0.as_slice()), rb.position(rb.x0.as_slice()));
+        let mut refused = 0;
+        for dir in 0..4 {
+            let sign = if dir % 2 == 0 { 1.0 } else { -1.0 };
+            if sign * (pa[dir / 2] - pb[dir / 2]) >= convex::planned_separation(&world) {
+                continue;
+            }
+            let guards = [
+                Guard::LoopClosure { horizon: l, k: 1 },
+                separation(a, b, l, dir),
+            ];
+            assert!(
+                convex::guards_infeasible(&world, &guards, false, &mut stats),
+                "{file}: {guards:?} is feasible"
+            );
+            assert!(
+                ask(&mut enc, &guards).is_none(),
+                "{file}: the SAT side allows {guards:?}"
+            );
+            refused += 1;
+        }
+        // A direction and its opposite cannot both be kept.
+        assert!(
+            refused >= 2,
+            "{file}: the starts keep {} directions",
+            4 - refused
+        );
+    }
+    // It is the loop that refuses them: 2 pairs × 3 loops × 2 steps × 4
+    // directions, most of them possible with another loop (the others
+    // are too soon for robots to swap sides).
+    assert!(
+        allowed_without_loop >= 24,
+        "{file}: only {allowed_without_loop} of 48 allowed without the loop"
+    );
+}
+
 /// Three robots each ahead of the next along one axis, around a cycle, is
 /// refused by the SAT side (at one step or mixing two consecutive steps,
 /// which share samples) and infeasible as a program; the same three
