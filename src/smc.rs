@@ -682,15 +682,27 @@ fn repair_rounds(world: &World) -> usize {
 }
 
 /// The whole team's program with the effort objective: the plan's own LP.
+/// Its feasibility is decided first, without the objective: the blocks the
+/// recent solutions satisfy are not solved and the |u| variables are not
+/// there, and every proposal but the last is infeasible. The answer and the
+/// search are the same (one more LP per plan); in one pair of runs
+/// fig1-team N = 4 / 6 at dwell 6 took 5.45 / 10.52 s instead of 5.68 /
+/// 10.70 s and cross N = 7 at dwell 4 2.12 s instead of 2.34 s.
 fn solve_team(world: &World, l: usize, guards: &[Guard], convex: &mut ConvexStats) -> LpOutcome {
     let all: Vec<usize> = (0..world.robots.len()).collect();
-    let query = convex::Query {
+    let mut query = convex::Query {
         horizon: l,
         robots: &all,
         guards,
-        objective: true,
+        objective: false,
         free_start: false,
     };
+    if let infeasible @ (LpOutcome::Infeasible { .. } | LpOutcome::Failed(_)) =
+        convex::solve(world, &query, convex)
+    {
+        return infeasible;
+    }
+    query.objective = true;
     convex::solve(world, &query, convex)
 }
 
