@@ -400,7 +400,15 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 LpOutcome::Infeasible { .. } | LpOutcome::Failed(_) => {
                     // Pairs before the whole team: a conflict between two
                     // robots is found on a program half the size or less.
-                    let pair = pair_in_conflict(world, l, &guards, &mut search.convex);
+                    // At dwell 1 the pairs the team's Farkas ray weighs most
+                    // are tried first (see `pair_in_conflict`).
+                    let weights = match &outcome_team {
+                        LpOutcome::Infeasible { weights } if world.planner.dwell == 1 => {
+                            Some(weights.as_slice())
+                        }
+                        _ => None,
+                    };
+                    let pair = pair_in_conflict(world, l, &guards, weights, &mut search.convex);
                     let (set, robots) =
                         pair.unwrap_or_else(|| ((0..guards.len()).collect(), all.clone()));
                     search.learn(l, &guard_lits, &guards, set, robots);
@@ -575,41 +583,70 @@ impl Search<'_, '_> {
 }
 
 /// The guards (indices) and robots of the first pair of robots whose own
-/// guards and mutual separations are infeasible together, if any.
+/// guards and mutual separations are infeasible together, if any. The
+/// pairs are tried in index order, or with the team program's Farkas
+/// weights (per guard) heaviest first by their separations' largest
+/// weight. That order pays at dwell 1 and not beyond, in one pair of runs
+/// against index order: cross N = 5 / 7 / 8 at dwell 1 took 5.7 / 9.5 /
+/// 12.9 s instead of 9.0 / 16.8 / 18.6 s (N = 4 k = 6 28.4 s instead of
+/// 25.4 s, the other cross rows within 2 %); at dwell 6 fig1-team N = 6
+/// took 34.7 s instead of 10.6 s, and at dwell 4 cross N = 8 8.0 s
+/// instead of 2.9 s.
 fn pair_in_conflict(
     world: &World,
     l: usize,
     guards: &[Guard],
+    weights: Option<&[f64]>,
     convex: &mut ConvexStats,
 ) -> Option<(Vec<usize>, Vec<usize>)> {
     let n = world.robots.len();
+    if n == 2 {
+        return None;
+    }
+    let mut pairs: Vec<(usize, usize, f64)> = vec![];
     for a in 0..n {
         for b in a + 1..n {
             let between =
                 |g: &Guard| matches!(*g, Guard::Separation { a: x, b: y, .. } if x == a && y == b);
-            if n == 2 || !guards.iter().any(between) {
-                continue;
-            }
-            let set: Vec<usize> = (0..guards.len())
-                .filter(|&g| {
-                    let guard = &guards[g];
-                    match guard {
-                        Guard::Separation { .. } => between(guard),
-                        _ => guard.involves(a) || guard.involves(b),
-                    }
-                })
-                .collect();
-            let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-            let query = convex::Query {
-                horizon: l,
-                robots: &[a, b],
-                guards: &chosen,
-                objective: false,
-                free_start: false,
-            };
-            if !matches!(convex::solve(world, &query, convex), LpOutcome::Feasible(_)) {
-                return Some((set, vec![a, b]));
-            }
+            let w = weights.map_or(0.0, |w| {
+                guards
+                    .iter()
+                    .zip(w)
+                    .filter(|(g, _)| between(g))
+                    .map(|(_, &w)| w)
+                    .fold(0.0, f64::max)
+            });
+            pairs.push((a, b, w));
+        }
+    }
+    // Heaviest first; the sort is stable, so without weights the order is
+    // (0, 1), (0, 2), …
+    pairs.sort_by(|x, y| y.2.total_cmp(&x.2));
+    for (a, b, _) in pairs {
+        let between =
+            |g: &Guard| matches!(*g, Guard::Separation { a: x, b: y, .. } if x == a && y == b);
+        if !guards.iter().any(between) {
+            continue;
+        }
+        let set: Vec<usize> = (0..guards.len())
+            .filter(|&g| {
+                let guard = &guards[g];
+                match guard {
+                    Guard::Separation { .. } => between(guard),
+                    _ => guard.involves(a) || guard.involves(b),
+                }
+            })
+            .collect();
+        let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+        let query = convex::Query {
+            horizon: l,
+            robots: &[a, b],
+            guards: &chosen,
+            objective: false,
+            free_start: false,
+        };
+        if !matches!(convex::solve(world, &query, convex), LpOutcome::Feasible(_)) {
+            return Some((set, vec![a, b]));
         }
     }
     None
