@@ -734,9 +734,9 @@ fn solve_team(world: &World, l: usize, guards: &[Guard], convex: &mut ConvexStat
         objective: false,
         free_start: false,
     };
-    if let infeasible @ (LpOutcome::Infeasible { .. } | LpOutcome::Failed(_)) =
-        convex::solve(world, &query, convex)
-    {
+    // Numerical trouble in the feasibility program is no answer: the
+    // objective's program decides then.
+    if let infeasible @ LpOutcome::Infeasible { .. } = convex::solve(world, &query, convex) {
         return infeasible;
     }
     query.objective = true;
