@@ -603,36 +603,31 @@ fn pair_in_conflict(
     if n == 2 {
         return None;
     }
-    let mut pairs: Vec<(usize, usize, f64)> = vec![];
-    for a in 0..n {
-        for b in a + 1..n {
-            let between =
-                |g: &Guard| matches!(*g, Guard::Separation { a: x, b: y, .. } if x == a && y == b);
-            let w = weights.map_or(0.0, |w| {
-                guards
-                    .iter()
-                    .zip(w)
-                    .filter(|(g, _)| between(g))
-                    .map(|(_, &w)| w)
-                    .fold(0.0, f64::max)
-            });
-            pairs.push((a, b, w));
+    let between = |a: usize, b: usize, g: &Guard| match *g {
+        Guard::Separation { a: x, b: y, .. } => (x, y) == (a, b),
+        _ => false,
+    };
+    // The pairs with a separation between them, in index order, each with
+    // its separations' largest weight.
+    let mut heaviest: std::collections::BTreeMap<(usize, usize), f64> = Default::default();
+    for (g, guard) in guards.iter().enumerate() {
+        if let Guard::Separation { a, b, .. } = *guard {
+            let w = weights.and_then(|w| w.get(g).copied()).unwrap_or(0.0);
+            let m = heaviest.entry((a, b)).or_insert(w);
+            *m = m.max(w);
         }
     }
+    let mut pairs: Vec<(usize, usize, f64)> =
+        heaviest.into_iter().map(|((a, b), w)| (a, b, w)).collect();
     // Heaviest first; the sort is stable, so without weights the order is
     // (0, 1), (0, 2), …
     pairs.sort_by(|x, y| y.2.total_cmp(&x.2));
     for (a, b, _) in pairs {
-        let between =
-            |g: &Guard| matches!(*g, Guard::Separation { a: x, b: y, .. } if x == a && y == b);
-        if !guards.iter().any(between) {
-            continue;
-        }
         let set: Vec<usize> = (0..guards.len())
             .filter(|&g| {
                 let guard = &guards[g];
                 match guard {
-                    Guard::Separation { .. } => between(guard),
+                    Guard::Separation { .. } => between(a, b, guard),
                     _ => guard.involves(a) || guard.involves(b),
                 }
             })

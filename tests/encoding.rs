@@ -253,6 +253,19 @@ fn separations_the_loop_closure_rules_out_are_infeasible_programs() {
         enc.solve(l, &lits, &SeparationHints::new())
             .expect("the SAT solver answers")
     };
+    // Infeasible as a program (from any start, or the plan's own) and
+    // refused by the SAT side.
+    let ruled_out =
+        |enc: &mut Encoding, stats: &mut ConvexStats, guards: &[Guard], free_start: bool| {
+            assert!(
+                convex::guards_infeasible(&world, guards, free_start, stats),
+                "{file}: {guards:?} is feasible"
+            );
+            assert!(
+                ask(enc, guards).is_none(),
+                "{file}: the SAT side allows {guards:?}"
+            );
+        };
     for (a, b) in [(0, 1), (1, 3)] {
         for k in 2..=4 {
             for s in [k - 1, k] {
@@ -262,14 +275,7 @@ fn separations_the_loop_closure_rules_out_are_infeasible_programs() {
                         separation(a, b, l, dir),
                         separation(a, b, s, dir ^ 1),
                     ];
-                    assert!(
-                        convex::guards_infeasible(&world, &guards, true, &mut stats),
-                        "{file}: {guards:?} is feasible"
-                    );
-                    assert!(
-                        ask(&mut enc, &guards).is_none(),
-                        "{file}: the SAT side allows {guards:?}"
-                    );
+                    ruled_out(&mut enc, &mut stats, &guards, true);
                     // Without the loop assumed (another loop is free).
                     if ask(&mut enc, &guards[1..]).is_some() {
                         allowed_without_loop += 1;
@@ -289,14 +295,7 @@ fn separations_the_loop_closure_rules_out_are_infeasible_programs() {
                 Guard::LoopClosure { horizon: l, k: 1 },
                 separation(a, b, l, dir),
             ];
-            assert!(
-                convex::guards_infeasible(&world, &guards, false, &mut stats),
-                "{file}: {guards:?} is feasible"
-            );
-            assert!(
-                ask(&mut enc, &guards).is_none(),
-                "{file}: the SAT side allows {guards:?}"
-            );
+            ruled_out(&mut enc, &mut stats, &guards, false);
             refused += 1;
         }
         // A direction and its opposite cannot both be kept.
