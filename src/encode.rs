@@ -1205,9 +1205,11 @@ fn order_origin(world: &World, boxes: &[[f64; 4]], axis: usize) -> f64 {
     let step = order_step(world);
     let lo_edge = world.workspace[2 * axis];
     // Levels a cell's box holds with the grid at `origin` (as the cell
-    // clauses of `new_order_anchor` bound them), and at most.
+    // clauses of `new_order_anchor` bound them), and at most. The grid goes
+    // on below `origin` (it is moved down by whole levels at the end), so a
+    // cell below it is counted on the same grid, not cut off at level 0.
     let levels_in = |b: &[f64; 4], origin: f64| -> i64 {
-        let first = (((b[2 * axis] - origin - ORDER_SLACK) / step).floor() as i64).max(0);
+        let first = ((b[2 * axis] - origin - ORDER_SLACK) / step).floor() as i64;
         let last = ((b[2 * axis + 1] - origin + ORDER_SLACK) / step).floor() as i64;
         last - first + 1
     };

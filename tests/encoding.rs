@@ -529,3 +529,96 @@ fn the_order_encoding_refuses_chains_too_long_for_their_cells() {
         &mut stats
     ));
 }
+
+/// `text` (a world file) with its mission replaced by `true`, so that only
+/// the cells and separations asked for decide.
+fn without_mission(text: &str, name: &str) -> World {
+    let text: String = text
+        .lines()
+        .map(|line| {
+            if line.starts_with("formula = ") {
+                "formula = \"true\"\n".to_string()
+            } else {
+                format!("{line}\n")
+            }
+        })
+        .collect();
+    assert!(text.contains("formula = \"true\""));
+    World::from_toml_str(&text, name, name).unwrap()
+}
+
+/// In the cells of the regions its mission gathers robots in, fig1-team
+/// with 8 robots has the order encoding count rows exactly along each axis:
+/// the longest row that fits the cell's room (ε = 0.22 apart) is allowed,
+/// one more robot is refused before any program, and that longer row is an
+/// infeasible program. One grid of levels cannot fall on every cell's edge
+/// (fig1-team's goal cell misses along x), so the grid is laid where the
+/// cells of regions need it. Until the grid's place was judged on the grid
+/// as extended below it, five robots in a column in p1 (0.8 of room, where
+/// four separations need 0.88) got through, and with them hundreds of
+/// chains that [`smcplan::chains`] had to catch one proposal at a time.
+#[test]
+fn the_order_encoding_counts_rows_exactly_in_the_missions_regions() {
+    let world = without_mission(&smcplan::world::variants::fig1_team(8, 2), "fig1-team-8");
+    let n = world.robots.len();
+    // Late enough for five robots to reach any region.
+    let (t, horizon) = (14, 16);
+    let sep = convex::planned_separation(&world);
+    let enc = Encoding::new(&world);
+    let mut stats = ConvexStats::default();
+    let mut checked = vec![];
+    for (j, cell) in world.cells.iter().enumerate() {
+        let in_mission = cell
+            .labels
+            .iter()
+            .any(|&r| ["p1", "p2", "p3"].contains(&world.regions[r].name.as_str()));
+        if !in_mission {
+            continue;
+        }
+        let b = enc.inner_boxes()[j];
+        for axis in 0..2 {
+            let room = b[2 * axis + 1] - b[2 * axis];
+            let fits = ((room + 1e-9) / sep).floor() as usize;
+            assert!(fits + 2 <= n, "cell {j} holds a row of all the robots");
+            // Robots 0..=k in cell j, each ahead of the one before.
+            let row = |k: usize| -> Vec<Guard> {
+                let mut guards: Vec<Guard> = (0..=k)
+                    .map(|i| Guard::InCell {
+                        robot: i,
+                        t,
+                        cell: j,
+                    })
+                    .collect();
+                guards.extend((0..k).map(|i| separation(i, i + 1, t, 2 * axis + 1)));
+                guards
+            };
+            let ask = |guards: &[Guard]| {
+                let mut enc = Encoding::new(&world);
+                enc.add_horizon(horizon);
+                let lits: Vec<_> = guards
+                    .iter()
+                    .map(|g| enc.guard_literal(g).unwrap())
+                    .collect();
+                enc.solve(horizon, &lits, &SeparationHints::new())
+                    .unwrap()
+                    .is_some()
+            };
+            let place = format!("cell {j}, axis {axis}, room {room:.2}");
+            assert!(ask(&row(fits)), "{place}: {fits} separations are refused");
+            assert!(
+                !ask(&row(fits + 1)),
+                "{place}: {} separations are allowed",
+                fits + 1
+            );
+            assert!(convex::guards_infeasible(
+                &world,
+                &row(fits + 1),
+                true,
+                &mut stats
+            ));
+            checked.push(j);
+        }
+    }
+    checked.dedup();
+    assert_eq!(checked.len(), 3, "p1, p2 and p3 are one cell each");
+}
