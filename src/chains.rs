@@ -124,6 +124,82 @@ pub fn infeasible_chains(
     found
 }
 
+/// The robots of the longest chain of separations along each axis at each
+/// sample where consecutive steps' separations meet (as in
+/// [`infeasible_chains`]), for chains of at least three robots: where a
+/// team proposal fails with no pair in conflict, the reason is most often
+/// such a chain that pins one robot's position against its own dynamics,
+/// and a program over the chain's robots is far smaller than the team's.
+/// Longest first, each set once, sorted.
+pub fn chain_robot_sets(world: &World, horizon: usize, guards: &[Guard]) -> Vec<Vec<usize>> {
+    let n = world.robots.len();
+    let mut sets: Vec<Vec<usize>> = vec![];
+    if n < 4 {
+        return sets;
+    }
+    for t in 1..=horizon {
+        for axis in 0..2 {
+            // (behind, ahead) of the separations of steps t and t+1 along the axis.
+            let edges: Vec<(usize, usize, usize)> = guards
+                .iter()
+                .enumerate()
+                .filter_map(|(g, guard)| match *guard {
+                    Guard::Separation {
+                        a,
+                        b,
+                        t: s,
+                        axis: x,
+                        positive,
+                    } if (s == t || s == t + 1) && x == axis => {
+                        Some(if positive { (b, a, g) } else { (a, b, g) })
+                    }
+                    _ => None,
+                })
+                .collect();
+            if edges.len() < 2 {
+                continue;
+            }
+            let out: Vec<Vec<usize>> = (0..n)
+                .map(|x| (0..edges.len()).filter(|&e| edges[e].0 == x).collect())
+                .collect();
+            let Ok(order) = topological_order(n, &edges, &out) else {
+                continue;
+            };
+            // longest[v]: the most robots on a chain ending at v; parent[v]
+            // the robot before v on it.
+            let mut longest = vec![1usize; n];
+            let mut parent: Vec<Option<usize>> = vec![None; n];
+            for &x in &order {
+                for &e in &out[x] {
+                    let to = edges[e].1;
+                    if longest[x] + 1 > longest[to] {
+                        longest[to] = longest[x] + 1;
+                        parent[to] = Some(x);
+                    }
+                }
+            }
+            let Some(end) = (0..n).max_by_key(|&v| (longest[v], std::cmp::Reverse(v))) else {
+                continue;
+            };
+            if longest[end] < 3 || longest[end] == n {
+                continue;
+            }
+            let mut set = vec![end];
+            let mut y = end;
+            while let Some(p) = parent[y] {
+                set.push(p);
+                y = p;
+            }
+            set.sort_unstable();
+            if !sets.contains(&set) {
+                sets.push(set);
+            }
+        }
+    }
+    sets.sort_by_key(|s| std::cmp::Reverse(s.len()));
+    sets
+}
+
 /// Why the separations along one axis at one sample cannot hold.
 struct Violation {
     /// The guards of the separations in the cycle or chain.

@@ -409,8 +409,24 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                         _ => None,
                     };
                     let pair = pair_in_conflict(world, l, &guards, weights, &mut search.convex);
+                    // No pair: the robots of the proposal's longest
+                    // separation chains, before the whole team.
+                    let few = pair.or_else(|| {
+                        crate::chains::chain_robot_sets(world, l, &guards)
+                            .into_iter()
+                            .take(CHAIN_SETS_TRIED)
+                            .find_map(|robots| {
+                                robots_infeasible_together(
+                                    world,
+                                    l,
+                                    &guards,
+                                    &robots,
+                                    &mut search.convex,
+                                )
+                            })
+                    });
                     let (set, robots) =
-                        pair.unwrap_or_else(|| ((0..guards.len()).collect(), all.clone()));
+                        few.unwrap_or_else(|| ((0..guards.len()).collect(), all.clone()));
                     search.learn(l, &guard_lits, &guards, set, robots);
                 }
             }
@@ -603,10 +619,6 @@ fn pair_in_conflict(
     if n == 2 {
         return None;
     }
-    let between = |a: usize, b: usize, g: &Guard| match *g {
-        Guard::Separation { a: x, b: y, .. } => (x, y) == (a, b),
-        _ => false,
-    };
     // The pairs with a separation between them, in index order, each with
     // its separations' largest weight.
     let mut heaviest: std::collections::BTreeMap<(usize, usize), f64> = Default::default();
@@ -623,28 +635,52 @@ fn pair_in_conflict(
     // (0, 1), (0, 2), …
     pairs.sort_by(|x, y| y.2.total_cmp(&x.2));
     for (a, b, _) in pairs {
-        let set: Vec<usize> = (0..guards.len())
-            .filter(|&g| {
-                let guard = &guards[g];
-                match guard {
-                    Guard::Separation { .. } => between(a, b, guard),
-                    _ => guard.involves(a) || guard.involves(b),
-                }
-            })
-            .collect();
-        let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-        let query = convex::Query {
-            horizon: l,
-            robots: &[a, b],
-            guards: &chosen,
-            objective: false,
-            free_start: false,
-        };
-        if !matches!(convex::solve(world, &query, convex), LpOutcome::Feasible(_)) {
-            return Some((set, vec![a, b]));
+        if let Some(found) = robots_infeasible_together(world, l, guards, &[a, b], convex) {
+            return Some(found);
         }
     }
     None
+}
+
+/// How many of a failed team proposal's longest separation chains
+/// ([`crate::chains::chain_robot_sets`]) are tried as the robots in
+/// conflict, when no pair is: each costs one program over its robots, and
+/// the longest are the likeliest. Not tuned.
+const CHAIN_SETS_TRIED: usize = 4;
+
+/// The guards (indices) of `robots`: their own, the loop closure and the
+/// separations between two of them.
+fn guards_among(guards: &[Guard], robots: &[usize]) -> Vec<usize> {
+    (0..guards.len())
+        .filter(|&g| match guards[g] {
+            Guard::Separation { a, b, .. } => robots.contains(&a) && robots.contains(&b),
+            other => robots.iter().any(|&i| other.involves(i)),
+        })
+        .collect()
+}
+
+/// The guards (indices) and robots of `robots`, if their guards are
+/// infeasible on their own (a program over those robots only).
+fn robots_infeasible_together(
+    world: &World,
+    l: usize,
+    guards: &[Guard],
+    robots: &[usize],
+    convex: &mut ConvexStats,
+) -> Option<(Vec<usize>, Vec<usize>)> {
+    let set = guards_among(guards, robots);
+    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    let query = convex::Query {
+        horizon: l,
+        robots,
+        guards: &chosen,
+        objective: false,
+        free_start: false,
+    };
+    match convex::solve(world, &query, convex) {
+        LpOutcome::Feasible(_) => None,
+        _ => Some((set, robots.to_vec())),
+    }
 }
 
 /// For every pair of robots in close cells at a step, the scores of the four

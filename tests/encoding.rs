@@ -440,6 +440,25 @@ fn cross4_without_mission() -> World {
     World::from_toml_str(&text, "cross-4-free.toml", "cross-4-free").unwrap()
 }
 
+/// The robots of the longest separation chain at a sample, which a failed
+/// team proposal's conflict is first looked for among: three of cross-4's
+/// four robots in a row give that row; a row of two gives nothing (pairs are
+/// tried on their own), nor does a row of the whole team (that is the
+/// team's own program); of two rows at one sample the longer is taken.
+#[test]
+fn the_longest_separation_chains_name_their_robots() {
+    let world = shipped("cross-4.toml");
+    let centre = 4;
+    let sets = |seps: &[(usize, usize)]| {
+        smcplan::chains::chain_robot_sets(&world, 2, &chain_proposal([centre; 4], seps))
+    };
+    assert_eq!(sets(&[(2, 0), (3, 2)]), vec![vec![0, 2, 3]]);
+    assert_eq!(sets(&[(1, 0), (3, 2)]), Vec::<Vec<usize>>::new());
+    assert_eq!(sets(&[(1, 0), (2, 1), (3, 2)]), Vec::<Vec<usize>>::new());
+    // 0 → 1 → 3 and 2 → 3: the longer row.
+    assert_eq!(sets(&[(1, 0), (3, 1), (3, 2)]), vec![vec![0, 1, 3]]);
+}
+
 /// A corridor 0.8 wide along x (0.6 for positions, with the margin), one
 /// cell, five robots one above the other, no mission.
 const CORRIDOR: &str = r#"
