@@ -126,11 +126,12 @@ pub fn infeasible_chains(
 
 /// The robots of the longest chain of separations along each axis at each
 /// sample where consecutive steps' separations meet (as in
-/// [`infeasible_chains`]), for chains of at least three robots: where a
-/// team proposal fails with no pair in conflict, the reason is most often
-/// such a chain that pins one robot's position against its own dynamics,
-/// and a program over the chain's robots is far smaller than the team's.
-/// Longest first, each set once, sorted.
+/// [`infeasible_chains`]), for chains of at least three robots and fewer
+/// than the team. Where a team proposal fails with no pair in conflict,
+/// the reason in the traces of fig1-team with 8 robots was such a chain
+/// pinning one robot's position against its own dynamics, and a program
+/// over the chain's robots is far smaller than the team's. Longest first,
+/// each set once, sorted.
 pub fn chain_robot_sets(world: &World, horizon: usize, guards: &[Guard]) -> Vec<Vec<usize>> {
     let n = world.robots.len();
     let mut sets: Vec<Vec<usize>> = vec![];
