@@ -59,27 +59,7 @@ pub fn infeasible_chains(
     let eps = planned_separation(world);
     let mut found: Vec<Vec<usize>> = vec![];
     for t in 1..=horizon {
-        // The separations of steps t and t+1, each as (ahead, behind, guard).
-        let seps: Vec<(usize, usize, usize, usize)> = guards
-            .iter()
-            .enumerate()
-            .filter_map(|(g, guard)| match *guard {
-                Guard::Separation {
-                    a,
-                    b,
-                    t: s,
-                    axis,
-                    positive,
-                } if s == t || s == t + 1 => {
-                    let (ahead, behind) = if positive { (a, b) } else { (b, a) };
-                    Some((axis, ahead, behind, g))
-                }
-                _ => None,
-            })
-            .collect();
-        if seps.len() < 2 {
-            continue;
-        }
+        let edges_by_axis = [0, 1].map(|axis| separation_edges(guards, t, axis));
         // Sample t·d with the cells of step t; sample t·d+1 with those of
         // step t+1 (only where both separations' steps reach it).
         for cells_step in [t, t + 1] {
@@ -88,12 +68,7 @@ pub fn infeasible_chains(
             }
             let cells: Option<Vec<usize>> = (0..n).map(|i| cell_guard[i][cells_step]).collect();
             let Some(cells) = cells else { continue };
-            for axis in 0..2 {
-                let edges: Vec<(usize, usize, usize)> = seps
-                    .iter()
-                    .filter(|s| s.0 == axis)
-                    .map(|&(_, ahead, behind, g)| (behind, ahead, g))
-                    .collect();
+            for (axis, edges) in edges_by_axis.iter().enumerate() {
                 if edges.len() < 2 {
                     continue;
                 }
@@ -105,7 +80,7 @@ pub fn infeasible_chains(
                     let (bu, bv) = (boxes[cell_of(u)], boxes[cell_of(v)]);
                     bv[2 * axis + 1] - bu[2 * axis]
                 };
-                if let Some(violation) = shortest_violation(n, &edges, eps, room) {
+                if let Some(violation) = shortest_violation(n, edges, eps, room) {
                     let mut set = violation.separations;
                     // A chain's ends' cells are part of the reason.
                     if let Some((u, v)) = violation.ends {
@@ -140,29 +115,11 @@ pub fn chain_robot_sets(world: &World, horizon: usize, guards: &[Guard]) -> Vec<
     }
     for t in 1..=horizon {
         for axis in 0..2 {
-            // (behind, ahead) of the separations of steps t and t+1 along the axis.
-            let edges: Vec<(usize, usize, usize)> = guards
-                .iter()
-                .enumerate()
-                .filter_map(|(g, guard)| match *guard {
-                    Guard::Separation {
-                        a,
-                        b,
-                        t: s,
-                        axis: x,
-                        positive,
-                    } if (s == t || s == t + 1) && x == axis => {
-                        Some(if positive { (b, a, g) } else { (a, b, g) })
-                    }
-                    _ => None,
-                })
-                .collect();
+            let edges = separation_edges(guards, t, axis);
             if edges.len() < 2 {
                 continue;
             }
-            let out: Vec<Vec<usize>> = (0..n)
-                .map(|x| (0..edges.len()).filter(|&e| edges[e].0 == x).collect())
-                .collect();
+            let out = out_edges(n, &edges);
             let Ok(order) = topological_order(n, &edges, &out) else {
                 continue;
             };
@@ -201,6 +158,34 @@ pub fn chain_robot_sets(world: &World, horizon: usize, guards: &[Guard]) -> Vec<
     sets
 }
 
+/// The separations of steps t and t+1 along `axis` (they meet at the
+/// samples t·d and t·d+1), each as (behind, ahead, guard index).
+fn separation_edges(guards: &[Guard], t: usize, axis: usize) -> Vec<(usize, usize, usize)> {
+    guards
+        .iter()
+        .enumerate()
+        .filter_map(|(g, guard)| match *guard {
+            Guard::Separation {
+                a,
+                b,
+                t: s,
+                axis: x,
+                positive,
+            } if (s == t || s == t + 1) && x == axis => {
+                Some(if positive { (b, a, g) } else { (a, b, g) })
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// Per robot, the indices of the edges that leave it.
+fn out_edges(n: usize, edges: &[(usize, usize, usize)]) -> Vec<Vec<usize>> {
+    (0..n)
+        .map(|x| (0..edges.len()).filter(|&e| edges[e].0 == x).collect())
+        .collect()
+}
+
 /// Why the separations along one axis at one sample cannot hold.
 struct Violation {
     /// The guards of the separations in the cycle or chain.
@@ -219,9 +204,7 @@ fn shortest_violation(
     eps: f64,
     room: impl Fn(usize, usize) -> f64,
 ) -> Option<Violation> {
-    let out: Vec<Vec<usize>> = (0..n)
-        .map(|x| (0..edges.len()).filter(|&e| edges[e].0 == x).collect())
-        .collect();
+    let out = out_edges(n, edges);
     let order = match topological_order(n, edges, &out) {
         Ok(order) => order,
         Err(cycle) => {

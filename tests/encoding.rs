@@ -516,24 +516,16 @@ fn the_order_encoding_refuses_chains_too_long_for_their_cells() {
             .map(|i| separation(i, i + 1, t, 0))
             .collect()
     };
-    let ask = |guards: &[Guard]| {
-        let mut enc = Encoding::new(&world);
-        enc.add_horizon(t);
-        let lits: Vec<_> = guards
-            .iter()
-            .map(|g| enc.guard_literal(g).unwrap())
-            .collect();
-        enc.solve(t, &lits, &SeparationHints::new()).unwrap()
-    };
+    let ask = |guards: &[Guard]| sat_allows(&world, t, guards);
     let mut stats = ConvexStats::default();
-    assert!(ask(&row(3)).is_some(), "three in a row fit");
+    assert!(ask(&row(3)), "three in a row fit");
     assert!(!convex::guards_infeasible(
         &world,
         &row(3),
         false,
         &mut stats
     ));
-    assert!(ask(&row(4)).is_none(), "four are refused");
+    assert!(!ask(&row(4)), "four are refused");
     // As a program with the robots in their (only) cell, as in a proposal.
     let mut in_corridor = row(4);
     in_corridor.extend((0..5).map(|i| Guard::InCell {
@@ -547,6 +539,20 @@ fn the_order_encoding_refuses_chains_too_long_for_their_cells() {
         true,
         &mut stats
     ));
+}
+
+/// Whether a fresh SAT instance of `world` up to `horizon` has a model with
+/// every one of `guards`.
+fn sat_allows(world: &World, horizon: usize, guards: &[Guard]) -> bool {
+    let mut enc = Encoding::new(world);
+    enc.add_horizon(horizon);
+    let lits: Vec<_> = guards
+        .iter()
+        .map(|g| enc.guard_literal(g).unwrap())
+        .collect();
+    enc.solve(horizon, &lits, &SeparationHints::new())
+        .unwrap()
+        .is_some()
 }
 
 /// `text` (a world file) with its mission replaced by `true`, so that only
@@ -611,17 +617,7 @@ fn the_order_encoding_counts_rows_exactly_in_the_missions_regions() {
                 guards.extend((0..k).map(|i| separation(i, i + 1, t, 2 * axis + 1)));
                 guards
             };
-            let ask = |guards: &[Guard]| {
-                let mut enc = Encoding::new(&world);
-                enc.add_horizon(horizon);
-                let lits: Vec<_> = guards
-                    .iter()
-                    .map(|g| enc.guard_literal(g).unwrap())
-                    .collect();
-                enc.solve(horizon, &lits, &SeparationHints::new())
-                    .unwrap()
-                    .is_some()
-            };
+            let ask = |guards: &[Guard]| sat_allows(&world, horizon, guards);
             let place = format!("cell {j}, axis {axis}, room {room:.2}");
             assert!(ask(&row(fits)), "{place}: {fits} separations are refused");
             assert!(
