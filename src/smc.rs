@@ -58,6 +58,10 @@ pub struct Learnt {
     pub guards: Vec<Guard>,
     /// Whether it was found infeasible from any start state, and so blocked at every time shift.
     pub shift_invariant: bool,
+    /// Whether it was taken apart from a failed proposal; false for one
+    /// derived from another certificate and tested alone (a longer loop
+    /// through a failed lasso's end), which the SAT solver never proposed.
+    pub from_proposal: bool,
 }
 
 /// What the search found.
@@ -552,6 +556,7 @@ impl Search<'_, '_> {
             self.learnt.push(Learnt {
                 guards: cert_guards,
                 shift_invariant,
+                from_proposal: kind != LONGER_LOOP,
             });
         }
         self.stats.certificates += 1;
@@ -568,6 +573,7 @@ impl Search<'_, '_> {
         robots: Vec<usize>,
     ) {
         let world = self.world;
+        let one_robot = robots.len() == 1;
         let cert = convex::certificate(world, guards, set, robots, &mut self.convex);
         let mut shift_invariant = false;
         let Some(cert) = cert else {
@@ -589,14 +595,60 @@ impl Search<'_, '_> {
             if cert.loop_pattern
                 || convex::loop_pattern_holds(world, &cert_guards, &mut self.convex)
             {
-                shift_invariant = true;
                 self.stats.shift_invariant_certificates += 1;
                 self.enc.add_loop_pattern(cert_guards.clone());
+                self.count_certificate(l, "convex", cert_guards.clone(), true, guards.len());
+                if one_robot && world.planner.dwell == 1 {
+                    self.learn_longer_loops(l, &cert_guards, guards.len());
+                }
+                return;
             }
         }
         self.count_certificate(l, "convex", cert_guards, shift_invariant, guards.len());
     }
+
+    /// After a lasso's end fails as a loop pattern with loop start k, the
+    /// same end with the loop starting at k − 1, k − 2, …, each tried on the
+    /// loop pattern's own short program (from a free start after the
+    /// run-in) and learnt while it fails, up to [`LONGER_LOOPS_TRIED`]. The
+    /// SAT solver is asked for the shortest loop first, so it proposes these
+    /// next, one iteration each: on Table I k = 5 at dwell 1, 176 of the
+    /// 261 loop certificates were such a run.
+    fn learn_longer_loops(&mut self, l: usize, cert: &[Guard], proposal_len: usize) {
+        let Some(k) = cert.iter().find_map(|g| match *g {
+            Guard::LoopClosure { k, .. } => Some(k),
+            _ => None,
+        }) else {
+            return;
+        };
+        for earlier in (1..k).rev().take(LONGER_LOOPS_TRIED) {
+            let longer: Vec<Guard> = cert
+                .iter()
+                .map(|g| match *g {
+                    Guard::LoopClosure { horizon, .. } => Guard::LoopClosure {
+                        horizon,
+                        k: earlier,
+                    },
+                    other => other,
+                })
+                .collect();
+            if !convex::loop_pattern_holds(self.world, &longer, &mut self.convex) {
+                return;
+            }
+            self.stats.shift_invariant_certificates += 1;
+            self.enc.add_free_loop_pattern(longer.clone());
+            self.count_certificate(l, LONGER_LOOP, longer, true, proposal_len);
+        }
+    }
 }
+
+/// The kind of certificate [`Search::learn_longer_loops`] learns, in traces.
+const LONGER_LOOP: &str = "longer-loop";
+
+/// How many longer loops through a failed lasso's end are tried
+/// ([`Search::learn_longer_loops`]); each costs one short program, and the
+/// first that holds ends the run.
+const LONGER_LOOPS_TRIED: usize = 8;
 
 /// The guards (indices) and robots of the first pair of robots whose own
 /// guards and mutual separations are infeasible together, if any. The

@@ -8,7 +8,8 @@
 //!   passes `smcplan::plan::verify` and this file's evaluator.
 //! - Certificates are sound: every learnt certificate is infeasible when
 //!   re-solved alone, and a shift-invariant one at the other time shifts and
-//!   for the other robots it is blocked for as well.
+//!   for the other robots it is blocked for as well; a failed lasso's end
+//!   is learnt with longer loops through it too.
 
 use nalgebra::DVector;
 use proptest::prelude::*;
@@ -858,9 +859,45 @@ fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
     solved
 }
 
+/// Also: a lasso's end that failed is learnt with longer loops through it
+/// (the same guards, the loop starting earlier), and those are checked
+/// like every other certificate above.
 #[test]
 fn certificates_are_sound_fig1_reach_avoid() {
-    certificates_are_sound("fig1-reach-avoid.toml");
+    let solved =
+        certificates_of_world_are_sound("fig1-reach-avoid.toml", load("fig1-reach-avoid.toml"));
+    // Each longer loop extends a run of loop starts down from a lasso's
+    // end that a proposal failed on: the same guards, a later loop start.
+    let mut longer = 0;
+    for learnt in solved.learnt.iter().filter(|l| !l.from_proposal) {
+        let loop_start = |guards: &[Guard]| {
+            guards.iter().find_map(|g| match *g {
+                Guard::LoopClosure { horizon, k } => Some((horizon, k)),
+                _ => None,
+            })
+        };
+        let Some((horizon, k)) = loop_start(&learnt.guards) else {
+            panic!("a certificate not from a proposal without a loop: {learnt:?}");
+        };
+        let same_end = |other: &[Guard]| {
+            other.len() == learnt.guards.len()
+                && other
+                    .iter()
+                    .zip(&learnt.guards)
+                    .all(|(a, b)| matches!(a, Guard::LoopClosure { .. }) || a == b)
+        };
+        let origin = solved.learnt.iter().any(|o| {
+            o.from_proposal
+                && same_end(&o.guards)
+                && loop_start(&o.guards).is_some_and(|(h, ko)| h == horizon && ko > k)
+        });
+        assert!(
+            origin,
+            "longer loop {learnt:?} has no failed lasso's end it extends"
+        );
+        longer += 1;
+    }
+    assert!(longer > 0, "no lasso's end was learnt with longer loops");
 }
 
 /// At dwell 4 with 3 integrators per axis, one robot's certificates are
