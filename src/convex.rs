@@ -1484,6 +1484,16 @@ pub fn loop_pattern_holds(world: &World, certificate: &[Guard], stats: &mut Conv
     loop_pattern_weights(world, certificate, stats).is_some()
 }
 
+/// [`loop_pattern_holds`], counting numerical trouble as "does not hold":
+/// for a pattern learnt on this test alone, with no proposal behind it.
+pub fn loop_pattern_confirmed(
+    world: &World,
+    certificate: &[Guard],
+    stats: &mut ConvexStats,
+) -> bool {
+    loop_pattern_weights(world, certificate, stats).is_some_and(|w| !w.is_empty())
+}
+
 /// The test of [`loop_pattern_holds`] with its evidence: `None` when it does
 /// not hold, else the Farkas weights (see [`infeasible_weights`]).
 fn loop_pattern_weights(

@@ -632,7 +632,7 @@ impl Search<'_, '_> {
                     other => other,
                 })
                 .collect();
-            if !convex::loop_pattern_holds(self.world, &longer, &mut self.convex) {
+            if !convex::loop_pattern_confirmed(self.world, &longer, &mut self.convex) {
                 return;
             }
             self.stats.shift_invariant_certificates += 1;
