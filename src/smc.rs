@@ -612,8 +612,9 @@ impl Search<'_, '_> {
     /// loop pattern's own short program (from a free start after the
     /// run-in) and learnt while it fails, up to [`LONGER_LOOPS_TRIED`]. The
     /// SAT solver is asked for the shortest loop first, so it proposes these
-    /// next, one iteration each: on Table I k = 5 at dwell 1, 176 of the
-    /// 261 loop certificates were such a run.
+    /// next, one iteration each: in a trace of Table I k = 5 at dwell 1,
+    /// 176 of the 261 loop certificates were such runs. Each one learnt is
+    /// counted as a certificate (`Learnt::from_proposal` false).
     fn learn_longer_loops(&mut self, l: usize, cert: &[Guard], proposal_len: usize) {
         let Some(k) = cert.iter().find_map(|g| match *g {
             Guard::LoopClosure { k, .. } => Some(k),
@@ -647,7 +648,7 @@ const LONGER_LOOP: &str = "longer-loop";
 
 /// How many longer loops through a failed lasso's end are tried
 /// ([`Search::learn_longer_loops`]); each costs one short program, and the
-/// first that holds ends the run.
+/// first that is feasible ends the run. Not tuned.
 const LONGER_LOOPS_TRIED: usize = 8;
 
 /// The guards (indices) and robots of the first pair of robots whose own
