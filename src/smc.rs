@@ -595,13 +595,12 @@ impl Search<'_, '_> {
             if cert.loop_pattern
                 || convex::loop_pattern_holds(world, &cert_guards, &mut self.convex)
             {
+                shift_invariant = true;
                 self.stats.shift_invariant_certificates += 1;
                 self.enc.add_loop_pattern(cert_guards.clone());
-                self.count_certificate(l, "convex", cert_guards.clone(), true, guards.len());
                 if one_robot && world.planner.dwell == 1 {
                     self.learn_longer_loops(l, &cert_guards, guards.len());
                 }
-                return;
             }
         }
         self.count_certificate(l, "convex", cert_guards, shift_invariant, guards.len());
@@ -613,7 +612,8 @@ impl Search<'_, '_> {
     /// run-in) and learnt while it fails, up to [`LONGER_LOOPS_TRIED`]. The
     /// SAT solver is asked for the shortest loop first, so it proposes these
     /// next, one iteration each: in a trace of Table I k = 5 at dwell 1,
-    /// 176 of the 261 loop certificates were such runs. Each one learnt is
+    /// 176 of the 261 loop certificates repeated another's end with another
+    /// loop start. Each one learnt is
     /// counted as a certificate (`Learnt::from_proposal` false).
     fn learn_longer_loops(&mut self, l: usize, cert: &[Guard], proposal_len: usize) {
         let Some(k) = cert.iter().find_map(|g| match *g {
