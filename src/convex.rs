@@ -1042,6 +1042,67 @@ fn farkas_support(
     set.to_vec()
 }
 
+/// The guards (indices) of `robots`: their own, the loop closure and the
+/// separations between two of them.
+pub fn guards_among(guards: &[Guard], robots: &[usize]) -> Vec<usize> {
+    (0..guards.len())
+        .filter(|&g| match guards[g] {
+            Guard::Separation { a, b, .. } => robots.contains(&a) && robots.contains(&b),
+            other => robots.iter().any(|&i| other.involves(i)),
+        })
+        .collect()
+}
+
+/// The robots that carry the Farkas ray of an infeasible program over
+/// `robots` (the guards `set`, indices into `guards`, with their Farkas
+/// `weights` in `set`'s order; steps 0..=`horizon` from the plan's start),
+/// with their guards among `set`: the robots of the guards weighing at
+/// least a threshold of the largest, at the first of the thresholds of
+/// [`farkas_support`] whose robots are fewer, at least three, and
+/// infeasible on their own program. `None` when there are none (pairs are
+/// tried on their own before). One program per threshold tried.
+pub fn farkas_robots(
+    world: &World,
+    horizon: usize,
+    guards: &[Guard],
+    set: &[usize],
+    robots: &[usize],
+    weights: &[f64],
+    stats: &mut ConvexStats,
+) -> Option<(Vec<usize>, Vec<usize>)> {
+    let max = weights.iter().cloned().fold(0.0, f64::max);
+    if robots.len() <= 3 || weights.len() != set.len() || max <= 0.0 {
+        return None;
+    }
+    for threshold in [1e-2, 1e-4] {
+        let mut carrying: Vec<usize> = vec![];
+        for (&g, &w) in set.iter().zip(weights) {
+            if w < threshold * max {
+                continue;
+            }
+            match guards[g] {
+                Guard::Separation { a, b, .. } => carrying.extend([a, b]),
+                Guard::InCell { robot, .. } | Guard::Passage { robot, .. } => carrying.push(robot),
+                // A loop closure holds every robot: it names none in particular.
+                Guard::LoopClosure { .. } => {}
+            }
+        }
+        carrying.sort_unstable();
+        carrying.dedup();
+        if carrying.len() < 3 || carrying.len() >= robots.len() {
+            continue;
+        }
+        let theirs: Vec<usize> = guards_among(guards, &carrying)
+            .into_iter()
+            .filter(|g| set.contains(g))
+            .collect();
+        if infeasible_on(world, guards, &theirs, &carrying, horizon, stats) {
+            return Some((theirs, carrying));
+        }
+    }
+    None
+}
+
 /// The deletion filter: drops each guard of `set` whose removal keeps
 /// `still_infeasible` true, latest steps first (early constraints are
 /// usually the cause), never `keep` nor the last guard; the result, sorted,

@@ -701,19 +701,20 @@ fn pair_in_conflict(
 /// the longest are the likeliest. Not tuned.
 const CHAIN_SETS_TRIED: usize = 4;
 
-/// The guards (indices) of `robots`: their own, the loop closure and the
-/// separations between two of them.
-fn guards_among(guards: &[Guard], robots: &[usize]) -> Vec<usize> {
-    (0..guards.len())
-        .filter(|&g| match guards[g] {
-            Guard::Separation { a, b, .. } => robots.contains(&a) && robots.contains(&b),
-            other => robots.iter().any(|&i| other.involves(i)),
-        })
-        .collect()
-}
-
 /// The guards (indices) and robots of `robots`, if their guards are
 /// infeasible on their own (a program over those robots only).
+///
+/// At dwell > 1 the answer is narrowed to the robots that carry the
+/// program's Farkas ray, when they are fewer and confirmed
+/// ([`convex::farkas_robots`]): the certificate is then taken apart on
+/// programs over those robots only. A chain's robot set is often the
+/// larger part of the team while its certificate names three to five. In
+/// alternating runs alone, fig1-team N = 8 at dwell 6 took 35.6 / 37.1 s
+/// instead of 40.5 / 42.4 s (6508 programs instead of 6804, 190 iterations
+/// instead of 195); cross at dwell 4 kept its iterations on every row. At
+/// dwell 1 the narrowed certificates steered the search into more
+/// iterations, in one pair of runs: cross N = 6 / 7 127 → 253 and 132 →
+/// 269, N = 8 274 → out of 60 s.
 fn robots_infeasible_together(
     world: &World,
     l: usize,
@@ -721,7 +722,7 @@ fn robots_infeasible_together(
     robots: &[usize],
     convex: &mut ConvexStats,
 ) -> Option<(Vec<usize>, Vec<usize>)> {
-    let set = guards_among(guards, robots);
+    let set = convex::guards_among(guards, robots);
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
     let query = convex::Query {
         horizon: l,
@@ -732,6 +733,10 @@ fn robots_infeasible_together(
     };
     match convex::solve(world, &query, convex) {
         LpOutcome::Feasible(_) => None,
+        LpOutcome::Infeasible { weights } if world.planner.dwell > 1 => Some(
+            convex::farkas_robots(world, l, guards, &set, robots, &weights, convex)
+                .unwrap_or((set, robots.to_vec())),
+        ),
         _ => Some((set, robots.to_vec())),
     }
 }

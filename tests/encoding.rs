@@ -541,6 +541,65 @@ fn the_order_encoding_refuses_chains_too_long_for_their_cells() {
     ));
 }
 
+/// The robots carrying an infeasible program's Farkas ray: in the corridor,
+/// four robots in a row along x (0.66 of room needed, 0.6 there) and the
+/// fifth kept above the fourth along y (as they start) make an infeasible
+/// program over all five, which is narrowed to the four of the row, with
+/// their own guards and separations only; those are infeasible on their
+/// own. Over the four alone there is nothing to narrow: all carry the ray.
+#[test]
+fn an_infeasible_program_narrows_to_the_robots_of_its_farkas_ray() {
+    let world = World::from_toml_str(CORRIDOR, "corridor.toml", "corridor").unwrap();
+    let t = 3;
+    let mut guards: Vec<Guard> = (0..3).map(|i| separation(i, i + 1, t, 0)).collect();
+    // Robot 3 below robot 4 by ε, as they start (0.8 apart).
+    guards.push(separation(3, 4, t, 3));
+    guards.extend((0..5).map(|i| Guard::InCell {
+        robot: i,
+        t,
+        cell: 0,
+    }));
+    let mut stats = ConvexStats::default();
+    let weights_over = |robots: &[usize], set: &[usize], stats: &mut ConvexStats| {
+        let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+        let query = convex::Query {
+            horizon: t,
+            robots,
+            guards: &chosen,
+            objective: false,
+            free_start: false,
+        };
+        match convex::solve(&world, &query, stats) {
+            convex::LpOutcome::Infeasible { weights } => weights,
+            other => panic!("the program over {robots:?} is not infeasible: {other:?}"),
+        }
+    };
+    let team: Vec<usize> = (0..5).collect();
+    let all: Vec<usize> = (0..guards.len()).collect();
+    let weights = weights_over(&team, &all, &mut stats);
+    let (theirs, carrying) =
+        convex::farkas_robots(&world, t, &guards, &all, &team, &weights, &mut stats)
+            .expect("the row's robots carry the ray");
+    assert_eq!(carrying, vec![0, 1, 2, 3]);
+    let chosen: Vec<Guard> = theirs.iter().map(|&g| guards[g]).collect();
+    assert!(
+        chosen.iter().all(|g| !g.involves(4)),
+        "robot 4's guards are left out: {chosen:?}"
+    );
+    assert_eq!(chosen.len(), 3 + 4, "the row's separations and cells");
+    assert!(convex::guards_infeasible(
+        &world, &chosen, false, &mut stats
+    ));
+
+    let row: Vec<usize> = (0..4).collect();
+    let among = convex::guards_among(&guards, &row);
+    let weights = weights_over(&row, &among, &mut stats);
+    assert_eq!(
+        convex::farkas_robots(&world, t, &guards, &among, &row, &weights, &mut stats),
+        None
+    );
+}
+
 /// Whether a fresh SAT instance of `world` up to `horizon` has a model with
 /// every one of `guards`.
 fn sat_allows(world: &World, horizon: usize, guards: &[Guard]) -> bool {
