@@ -1483,6 +1483,51 @@ fn free_loop_window(
 /// error, so a plan exactly ε apart at its samples comes closer in between.
 pub const SEPARATION_SLACK: f64 = 0.02;
 
+/// Whether the robots' own solutions (`alone[i]`, each feasible for robot
+/// i's own guards from the plan's start, over the same samples) keep every
+/// separation of `guards` between two of `robots`, at every sample its
+/// rows hold: then together they are a feasible point of the program over
+/// those robots, and it need not be solved. False when a solution is
+/// missing.
+pub fn separations_kept(
+    world: &World,
+    guards: &[Guard],
+    robots: &[usize],
+    alone: &[Option<&Trajectory>],
+) -> bool {
+    let needed = planned_separation(world);
+    let dwell = world.planner.dwell;
+    guards.iter().all(|g| {
+        let Guard::Separation {
+            a,
+            b,
+            t,
+            axis,
+            positive,
+        } = *g
+        else {
+            return true;
+        };
+        if !robots.contains(&a) || !robots.contains(&b) {
+            return true;
+        }
+        let (Some(Some(ta)), Some(Some(tb))) = (alone.get(a), alone.get(b)) else {
+            return false;
+        };
+        let (sa, sb) = (&ta.states[a], &tb.states[b]);
+        let horizon = sa.len().min(sb.len()).saturating_sub(1);
+        let sign = if positive { 1.0 } else { -1.0 };
+        // The samples of the separation's rows (see `guard_rows`).
+        let (first, last) = ((t - 1) * dwell, (t * dwell + 1).min(horizon));
+        first <= last
+            && (first..=last).all(|s| {
+                let pa = world.robots[a].position(&sa[s]);
+                let pb = world.robots[b].position(&sb[s]);
+                sign * (pa[axis] - pb[axis]) >= needed
+            })
+    })
+}
+
 /// The ∞-norm separation the planner asks of robots in nearby cells.
 pub fn planned_separation(world: &World) -> f64 {
     world.epsilon + SEPARATION_SLACK

@@ -284,14 +284,13 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             // robot that cannot follow its own part of the proposal.
             let mut blocked = false;
             let mut alone: Vec<Option<convex::Trajectory>> = vec![None; world.robots.len()];
+            // The guards each robot's own solution was found for.
+            let mut own_guards: Vec<Vec<Guard>> = vec![vec![]; world.robots.len()];
             if world.robots.len() > 1 {
                 for (i, solution) in alone.iter_mut().enumerate() {
-                    let own: Vec<usize> = (0..guards.len())
-                        .filter(|&g| {
-                            !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i)
-                        })
-                        .collect();
+                    let own = own_guard_indices(&guards, i);
                     let chosen: Vec<Guard> = own.iter().map(|&g| guards[g]).collect();
+                    own_guards[i].clone_from(&chosen);
                     let key = (i, chosen);
                     if let Some(traj) = feasible_alone.get(&key) {
                         *solution = Some(traj.clone());
@@ -412,7 +411,20 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                         }
                         _ => None,
                     };
-                    let pair = pair_in_conflict(world, l, &guards, weights, &mut search.convex);
+                    // A robot's own solution still holds where its own guards
+                    // are those it was found for (the hints and repairs
+                    // change separations, but the model is a new one).
+                    let alone: Vec<Option<&convex::Trajectory>> = (0..world.robots.len())
+                        .map(|i| {
+                            let own: Vec<Guard> = own_guard_indices(&guards, i)
+                                .iter()
+                                .map(|&g| guards[g])
+                                .collect();
+                            alone[i].as_ref().filter(|_| own == own_guards[i])
+                        })
+                        .collect();
+                    let pair =
+                        pair_in_conflict(world, l, &guards, weights, &alone, &mut search.convex);
                     // No pair: the robots of the proposal's longest
                     // separation chains, before the whole team.
                     let few = pair.or_else(|| {
@@ -425,6 +437,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                                     l,
                                     &guards,
                                     &robots,
+                                    &alone,
                                     &mut search.convex,
                                 )
                             })
@@ -646,6 +659,14 @@ impl Search<'_, '_> {
 /// The kind of certificate [`Search::learn_longer_loops`] learns, in traces.
 const LONGER_LOOP: &str = "longer-loop";
 
+/// The guards (indices) that constrain robot `i` alone: its cells,
+/// passages and the loop closure, not its separations.
+fn own_guard_indices(guards: &[Guard], i: usize) -> Vec<usize> {
+    (0..guards.len())
+        .filter(|&g| !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i))
+        .collect()
+}
+
 /// How many longer loops through a failed lasso's end are tried
 /// ([`Search::learn_longer_loops`]); each costs one short program, and the
 /// first that is feasible ends the run. Not tuned.
@@ -666,6 +687,7 @@ fn pair_in_conflict(
     l: usize,
     guards: &[Guard],
     weights: Option<&[f64]>,
+    alone: &[Option<&convex::Trajectory>],
     convex: &mut ConvexStats,
 ) -> Option<(Vec<usize>, Vec<usize>)> {
     let n = world.robots.len();
@@ -688,7 +710,7 @@ fn pair_in_conflict(
     // (0, 1), (0, 2), …
     pairs.sort_by(|x, y| y.2.total_cmp(&x.2));
     for (a, b, _) in pairs {
-        if let Some(found) = robots_infeasible_together(world, l, guards, &[a, b], convex) {
+        if let Some(found) = robots_infeasible_together(world, l, guards, &[a, b], alone, convex) {
             return Some(found);
         }
     }
@@ -702,7 +724,12 @@ fn pair_in_conflict(
 const CHAIN_SETS_TRIED: usize = 4;
 
 /// The guards (indices) and robots of `robots`, if their guards are
-/// infeasible on their own (a program over those robots only).
+/// infeasible on their own (a program over those robots only). No program
+/// is solved when the robots' own solutions of this proposal (`alone`)
+/// keep every separation between them ([`convex::separations_kept`]): they
+/// are a feasible point. The search is the same; cross N = 8 at dwell 4
+/// solved 1804 programs instead of 2030 (1.80 → 1.74 s, alternating runs
+/// alone), the fig1-team rows the same programs.
 ///
 /// At dwell > 1 the answer is narrowed to the robots that carry the
 /// program's Farkas ray, when they are fewer and confirmed
@@ -720,8 +747,12 @@ fn robots_infeasible_together(
     l: usize,
     guards: &[Guard],
     robots: &[usize],
+    alone: &[Option<&convex::Trajectory>],
     convex: &mut ConvexStats,
 ) -> Option<(Vec<usize>, Vec<usize>)> {
+    if convex::separations_kept(world, guards, robots, alone) {
+        return None;
+    }
     let set = convex::guards_among(guards, robots);
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
     let query = convex::Query {

@@ -600,6 +600,66 @@ fn an_infeasible_program_narrows_to_the_robots_of_its_farkas_ray() {
     );
 }
 
+/// Two robots' own solutions witness a program over both when they keep
+/// its separations at every sample of their rows: in the corridor, robot 0
+/// held at y = 0.4 and robot 1 at y = 1.2 keep "1 above 0" (0.8 apart, ε =
+/// 0.2) and not "0 above 1", nor "1 above 0" at ε = 0.79, where the planned
+/// separation (ε and `SEPARATION_SLACK`, 0.81) exceeds their gap; a
+/// missing solution witnesses nothing, and a separation with a robot left
+/// out of the program is not asked for.
+#[test]
+fn own_solutions_that_keep_the_separations_witness_a_feasible_program() {
+    let world = World::from_toml_str(CORRIDOR, "corridor.toml", "corridor").unwrap();
+    let held = |i: usize, y: f64| convex::Trajectory {
+        states: (0..5)
+            .map(|r| {
+                if r == i {
+                    vec![vec![0.4, y]; 4]
+                } else {
+                    vec![]
+                }
+            })
+            .collect(),
+        inputs: (0..5)
+            .map(|r| {
+                if r == i {
+                    vec![vec![0.0, 0.0]; 3]
+                } else {
+                    vec![]
+                }
+            })
+            .collect(),
+    };
+    let (low, high) = (held(0, 0.4), held(1, 1.2));
+    let alone = [Some(&low), Some(&high), None, None, None];
+    let pair = [0, 1];
+    // separation(a, b, t, dir): dir 2 is a above b along y, dir 3 below.
+    let kept = |g: Guard, robots: &[usize]| convex::separations_kept(&world, &[g], robots, &alone);
+    assert!(kept(separation(0, 1, 2, 3), &pair));
+    assert!(!kept(separation(0, 1, 2, 2), &pair));
+    assert!(kept(separation(0, 1, 3, 3), &pair), "the last step's rows");
+    assert!(
+        !kept(separation(1, 2, 2, 2), &[1, 2]),
+        "robot 2 has no solution"
+    );
+    assert!(
+        kept(separation(1, 2, 2, 2), &pair),
+        "robot 2 is not in the program"
+    );
+    let far = World::from_toml_str(
+        &CORRIDOR.replace("epsilon = 0.2", "epsilon = 0.79"),
+        "corridor.toml",
+        "corridor",
+    )
+    .unwrap();
+    assert!(!convex::separations_kept(
+        &far,
+        &[separation(0, 1, 2, 3)],
+        &pair,
+        &alone
+    ));
+}
+
 /// Whether a fresh SAT instance of `world` up to `horizon` has a model with
 /// every one of `guards`.
 fn sat_allows(world: &World, horizon: usize, guards: &[Guard]) -> bool {
