@@ -1487,14 +1487,20 @@ pub const SEPARATION_SLACK: f64 = 0.02;
 /// i's own guards from the plan's start, over the same samples) keep every
 /// separation of `guards` between two of `robots`, at every sample its
 /// rows hold: then together they are a feasible point of the program over
-/// those robots, and it need not be solved. False when a solution is
-/// missing.
+/// those robots, and it need not be solved. False when one of `robots`
+/// has no solution.
 pub fn separations_kept(
     world: &World,
     guards: &[Guard],
     robots: &[usize],
     alone: &[Option<&Trajectory>],
 ) -> bool {
+    if !robots
+        .iter()
+        .all(|&i| matches!(alone.get(i), Some(Some(_))))
+    {
+        return false;
+    }
     let needed = planned_separation(world);
     let dwell = world.planner.dwell;
     guards.iter().all(|g| {

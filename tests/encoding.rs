@@ -605,8 +605,8 @@ fn an_infeasible_program_narrows_to_the_robots_of_its_farkas_ray() {
 /// held at y = 0.4 and robot 1 at y = 1.2 keep "1 above 0" (0.8 apart, ε =
 /// 0.2) and not "0 above 1", nor "1 above 0" at ε = 0.79, where the planned
 /// separation (ε and `SEPARATION_SLACK`, 0.81) exceeds their gap; a
-/// missing solution witnesses nothing, and a separation with a robot left
-/// out of the program is not asked for.
+/// program with a robot that has no solution is not witnessed, and a
+/// separation with a robot left out of the program is not asked for.
 #[test]
 fn own_solutions_that_keep_the_separations_witness_a_feasible_program() {
     let world = World::from_toml_str(CORRIDOR, "corridor.toml", "corridor").unwrap();
@@ -641,6 +641,10 @@ fn own_solutions_that_keep_the_separations_witness_a_feasible_program() {
     assert!(
         !kept(separation(1, 2, 2, 2), &[1, 2]),
         "robot 2 has no solution"
+    );
+    assert!(
+        !kept(separation(0, 1, 2, 3), &[0, 1, 2]),
+        "nothing witnesses robot 2's own guards"
     );
     assert!(
         kept(separation(1, 2, 2, 2), &pair),
