@@ -736,12 +736,12 @@ const CHAIN_SETS_TRIED: usize = 4;
 /// ([`convex::farkas_robots`]): the certificate is then taken apart on
 /// programs over those robots only. A chain's robot set is often the
 /// larger part of the team while its certificate names three to five. In
-/// alternating runs alone, fig1-team N = 8 at dwell 6 took 35.6 / 37.1 s
-/// instead of 40.5 / 42.4 s (6508 programs instead of 6804, 190 iterations
+/// alternating runs alone, fig1-team N = 8 at dwell 6 took 36.7 / 36.9 s
+/// instead of 40.3 / 41.3 s (6508 programs instead of 6804, 190 iterations
 /// instead of 195); cross at dwell 4 kept its iterations on every row. At
 /// dwell 1 the narrowed certificates steered the search into more
-/// iterations, in one pair of runs: cross N = 6 / 7 127 → 253 and 132 →
-/// 269, N = 8 274 → out of 60 s.
+/// iterations (a first version, in one pair of runs: cross N = 6 / 7
+/// 127 → 253 and 132 → 269, N = 8 274 → out of 60 s).
 fn robots_infeasible_together(
     world: &World,
     l: usize,
