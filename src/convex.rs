@@ -1013,6 +1013,10 @@ fn infeasible_weights(
     }
 }
 
+/// The fractions of a Farkas ray's largest weight above which a guard is
+/// taken to carry the ray, tried in turn until one's support is confirmed.
+const SUPPORT_THRESHOLDS: [f64; 2] = [1e-2, 1e-4];
+
 /// The guards of `set` that carry Farkas weight (`weights` in `set`'s
 /// order), at the first of two thresholds whose support `still_infeasible`
 /// confirms; `set` itself when neither is smaller and confirmed. `keep`
@@ -1028,7 +1032,7 @@ fn farkas_support(
     if weights.len() != set.len() || max <= 0.0 {
         return set.to_vec();
     }
-    for threshold in [1e-2, 1e-4] {
+    for threshold in SUPPORT_THRESHOLDS {
         let support: Vec<usize> = set
             .iter()
             .zip(weights)
@@ -1057,10 +1061,11 @@ pub fn guards_among(guards: &[Guard], robots: &[usize]) -> Vec<usize> {
 /// `robots` (the guards `set`, indices into `guards`, with their Farkas
 /// `weights` in `set`'s order; steps 0..=`horizon` from the plan's start),
 /// with their guards among `set`: the robots of the guards weighing at
-/// least a threshold of the largest, at the first of the thresholds of
-/// [`farkas_support`] whose robots are fewer, at least three, and
-/// infeasible on their own program. `None` when there are none (pairs are
-/// tried on their own before). One program per threshold tried.
+/// least 1 % of the largest (else 0.01 %, the thresholds of a
+/// certificate's Farkas support), at the first threshold whose robots are
+/// fewer, at least three, and infeasible on their own program. `None`
+/// when there are none (pairs are tried on their own before). One program
+/// per threshold tried.
 pub fn farkas_robots(
     world: &World,
     horizon: usize,
@@ -1074,7 +1079,7 @@ pub fn farkas_robots(
     if robots.len() <= 3 || weights.len() != set.len() || max <= 0.0 {
         return None;
     }
-    for threshold in [1e-2, 1e-4] {
+    for threshold in SUPPORT_THRESHOLDS {
         let mut carrying: Vec<usize> = vec![];
         for (&g, &w) in set.iter().zip(weights) {
             if w < threshold * max {
