@@ -728,7 +728,7 @@ const CHAIN_SETS_TRIED: usize = 4;
 /// is solved when the robots' own solutions of this proposal (`alone`)
 /// keep every separation between them ([`convex::separations_kept`]): they
 /// are a feasible point. The search is the same; cross N = 8 at dwell 4
-/// solved 1804 programs instead of 2030 (1.80 → 1.74 s, alternating runs
+/// solved 1804 programs instead of 2030 (1.80 → 1.72 s, alternating runs
 /// alone), the fig1-team rows the same programs.
 ///
 /// At dwell > 1 the answer is narrowed to the robots that carry the
