@@ -171,7 +171,12 @@ pub struct Encoding<'w> {
     robot_class: Vec<usize>,
     /// Whether each robot starts at an equilibrium (see [`crate::convex::starts_at_rest`]).
     at_rest: Vec<bool>,
+    /// The world's symmetries: every pattern is learnt with its images.
+    symmetries: Vec<crate::symmetry::Symmetry>,
     size: EncodingSize,
+    /// The literal sets blocked since [`Self::clear_blocked`], to tell which
+    /// parts of a proposal the clauses learnt on it already rule out.
+    blocked_since: Vec<Vec<Lit>>,
 }
 
 impl<'w> Encoding<'w> {
@@ -215,7 +220,9 @@ impl<'w> Encoding<'w> {
             at_rest: (0..world.robots.len())
                 .map(|i| crate::convex::starts_at_rest(world, i))
                 .collect(),
+            symmetries: crate::symmetry::world_symmetries(world),
             size: EncodingSize::default(),
+            blocked_since: vec![],
         };
         enc.true_lit = enc.new_lit();
         enc.clause(&[enc.true_lit]);
@@ -366,18 +373,59 @@ impl<'w> Encoding<'w> {
     }
 
     /// The pattern with its robots replaced by every robot (or ordered pair)
-    /// of the same dynamics class; the pattern itself comes first.
+    /// of the same dynamics class; for a pattern of one robot, each of those
+    /// under every symmetry of the world too (see [`crate::symmetry`]). The
+    /// pattern itself comes first.
+    ///
+    /// Images of patterns of two robots or more are sound as well, but they
+    /// cost more iterations than they saved (cross N = 8 at dwell 4: 39
+    /// iterations with the images of one-robot patterns, 71 with those of
+    /// pairs too, 45 with none).
     fn robot_variants(&self, pattern: &[Guard]) -> Vec<Vec<Guard>> {
+        let mut variants = self.renamed(pattern);
+        let robots = (0..self.world.robots.len())
+            .filter(|&i| {
+                pattern
+                    .iter()
+                    .any(|g| !matches!(g, Guard::LoopClosure { .. }) && g.involves(i))
+            })
+            .count();
+        if robots != 1 {
+            return variants;
+        }
+        for v in 0..variants.len() {
+            for symmetry in &self.symmetries {
+                let image: Vec<Guard> = variants[v].iter().map(|g| symmetry.apply(g)).collect();
+                if !variants.contains(&image) {
+                    variants.push(image);
+                }
+            }
+        }
+        variants
+    }
+
+    /// The pattern with its robots replaced by every robot (or ordered pair)
+    /// of the same dynamics class; the pattern itself comes first. A
+    /// pattern with a loop closure is renamed when it is about one robot's
+    /// lasso end only.
+    fn renamed(&self, pattern: &[Guard]) -> Vec<Vec<Guard>> {
         let mut involved: Vec<usize> = vec![];
+        let mut has_loop = false;
         for g in pattern {
             match *g {
                 Guard::InCell { robot, .. } | Guard::Passage { robot, .. } => involved.push(robot),
                 Guard::Separation { a, b, .. } => involved.extend([a, b]),
-                Guard::LoopClosure { .. } => return vec![pattern.to_vec()],
+                Guard::LoopClosure { .. } => has_loop = true,
             }
         }
         involved.sort_unstable();
         involved.dedup();
+        // A loop closure holds every robot, but one that only it holds can
+        // rest apart (see `convex::robots_constrained`): a lasso's end of
+        // one robot is that robot's program alone.
+        if has_loop && involved.len() != 1 {
+            return vec![pattern.to_vec()];
+        }
         let n = self.world.robots.len();
         let class = &self.robot_class;
         let maps: Vec<Vec<usize>> = match involved[..] {
@@ -403,8 +451,16 @@ impl<'w> Encoding<'w> {
     }
 
     /// Learns a certificate about the lasso's end that holds at every later
-    /// horizon, for every robot of the same dynamics class.
+    /// horizon, for every robot of the same dynamics class; its images (other
+    /// robots, symmetric cells) are blocked at the current horizon as well,
+    /// so that a proposal that meets one of them needs no program of its own
+    /// (see [`Self::blocked_within`]).
     pub fn add_loop_pattern(&mut self, pattern: Vec<Guard>) {
+        let from = self.loop_patterns.len();
+        let horizon = pattern.iter().find_map(|g| match *g {
+            Guard::LoopClosure { horizon, .. } => Some(horizon),
+            _ => None,
+        });
         for variant in self.robot_variants(&pattern) {
             let at_rest = variant
                 .iter()
@@ -415,6 +471,13 @@ impl<'w> Encoding<'w> {
                 crate::convex::run_in_steps(self.world)
             };
             self.loop_patterns.push((variant, first_step));
+        }
+        // The images hold at this horizon too (the pattern itself was
+        // learnt on a proposal of it).
+        if let Some(horizon) = horizon {
+            for p in from + 1..self.loop_patterns.len() {
+                self.block_loop_pattern(p, horizon);
+            }
         }
     }
 
@@ -1138,6 +1201,28 @@ impl<'w> Encoding<'w> {
     pub fn block(&mut self, lits: &[Lit]) {
         let clause: Vec<Lit> = lits.iter().map(|&l| !l).collect();
         self.clause(&clause);
+        self.blocked_since.push(lits.to_vec());
+    }
+
+    /// Learns patterns without their images under the world's symmetries
+    /// from now on (for measuring what the images buy).
+    pub fn forget_symmetries(&mut self) {
+        self.symmetries.clear();
+    }
+
+    /// Forgets the literal sets blocked so far (see [`Self::blocked_within`]).
+    pub fn clear_blocked(&mut self) {
+        self.blocked_since.clear();
+    }
+
+    /// Whether a literal set blocked since [`Self::clear_blocked`] lies
+    /// within `lits`: then a proposal making them all true is ruled out
+    /// already, and no program need say so.
+    pub fn blocked_within(&self, lits: &[Lit]) -> bool {
+        let set: std::collections::HashSet<Lit> = lits.iter().copied().collect();
+        self.blocked_since
+            .iter()
+            .any(|b| b.iter().all(|l| set.contains(l)))
     }
 
     /// Whether robots in cells j and k may be closer than ε (so that a

@@ -4,7 +4,8 @@
 //! The module list reads like the pipeline:
 //! [`world`] (checked world file, cells, Adj) → [`ltl`] (missions and their
 //! direct semantics) → [`encode`] (the Boolean part |\[P,L\]|_D and the guarded
-//! convex constraints |\[P,L\]|_C) → [`convex`] (clarabel programs and
+//! convex constraints |\[P,L\]|_C; with [`symmetry`], the world's symmetries
+//! under which it learns each pattern's images) → [`convex`] (clarabel programs and
 //! infeasibility certificates) → [`smc`] (the SAT/convex loop and the horizon
 //! search) → [`plan`](mod@plan) (the returned lasso and its independent
 //! re-check). Execution and judgement follow: [`sim`] (the plan executed in
@@ -71,6 +72,7 @@ pub mod render;
 pub mod report;
 pub mod sim;
 pub mod smc;
+pub mod symmetry;
 pub mod verdict;
 pub mod world;
 

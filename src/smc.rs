@@ -47,6 +47,9 @@ pub struct PlanOptions {
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Skip the earliest-arrival cuts (for measuring what they buy).
     pub no_reachability_cuts: bool,
+    /// Learn patterns without their images under the world's symmetries
+    /// (for measuring what they buy, and for tests).
+    pub no_symmetry: bool,
     /// Keep every learnt certificate in [`Solved::learnt`] (for tests and audits).
     pub record_certificates: bool,
 }
@@ -209,6 +212,9 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         fraction_sum: 0.0,
         size_sum: 0,
     };
+    if options.no_symmetry {
+        search.enc.forget_symmetries();
+    }
     let mut cuts = ReachabilityCuts::new(world, !options.no_reachability_cuts);
     let mut sat_time = Duration::ZERO;
 
@@ -239,6 +245,9 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         search.stats.horizon = l;
         search.enc.add_horizon(l);
         cuts.extend_to(l, &mut search.enc, &mut search.convex, &mut search.stats);
+        // Clauses added before a proposal hold in it: only those learnt on
+        // it are looked for in it.
+        search.enc.clear_blocked();
         // Each robot's own guards already found feasible at this horizon,
         // with the solution: consecutive proposals often change another
         // robot's cells or only the separations, and the program is the same.
@@ -279,6 +288,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 continue 'horizons;
             };
             search.stats.iterations += 1;
+            search.enc.clear_blocked();
             let mut guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
             // Each robot alone first: small programs, and one certificate per
             // robot that cannot follow its own part of the proposal.
@@ -291,6 +301,14 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     let own = own_guard_indices(&guards, i);
                     let chosen: Vec<Guard> = own.iter().map(|&g| guards[g]).collect();
                     own_guards[i].clone_from(&chosen);
+                    // A pattern learnt on another robot of this proposal may
+                    // hold for this one too (a like robot, a symmetric cell).
+                    let own_lits: Vec<varisat::Lit> =
+                        own.iter().map(|&g| guard_lits[g].0).collect();
+                    if search.enc.blocked_within(&own_lits) {
+                        blocked = true;
+                        continue;
+                    }
                     let key = (i, chosen);
                     if let Some(traj) = feasible_alone.get(&key) {
                         *solution = Some(traj.clone());
