@@ -43,6 +43,12 @@ pub struct BenchArgs {
     /// Runs per instance; the median run is reported.
     #[arg(long, default_value_t = 3, value_name = "R")]
     repeat: usize,
+    /// Robot orders per instance: the world's own, then shuffles of its robots
+    /// (fixed seeds), each run `--repeat` times; the median run over all is
+    /// reported. Team searches are chaotic in the robots' order, which
+    /// changes nothing in the problem: one order is one draw.
+    #[arg(long, default_value_t = 1, value_name = "O")]
+    orders: usize,
     /// Dynamics steps per plan step for every instance (default: each world's own;
     /// 1 for the generated worlds except fig1-team, 6).
     #[arg(long, value_name = "D", value_parser = clap::value_parser!(u16).range(1..=50))]
@@ -114,19 +120,53 @@ fn jobs(args: &BenchArgs) -> Vec<Job> {
     }
 }
 
-/// The job's world with the `--dwell` override.
-fn load(job: &Job, dwell: Option<u16>) -> Result<World, String> {
-    let mut world = match &job.source {
-        Source::Generated(family) => {
-            World::from_toml_str(&family.world_text(), &job.name, &job.name)
+/// The job's world in each of `orders` robot orders (the first its own),
+/// with the `--dwell` override.
+fn load(job: &Job, dwell: Option<u16>, orders: usize) -> Result<Vec<World>, String> {
+    let mut worlds = vec![];
+    for order in 0..orders.max(1) {
+        let world = match &job.source {
+            Source::Generated(family) => {
+                let text = family.world_text();
+                let text = if order == 0 {
+                    text
+                } else {
+                    shuffled_robots(&text, order as u64)
+                        .map_err(|e| format!("{}: {e}", job.name))?
+                };
+                World::from_toml_str(&text, &job.name, &job.name)
+            }
+            Source::File(path) if order == 0 => World::from_file(path),
+            Source::File(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                let text = shuffled_robots(&text, order as u64)
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                World::from_toml_str(&text, &path.display().to_string(), &job.name)
+            }
+        };
+        let mut world = world.map_err(|e| e.to_string())?;
+        if let Some(d) = dwell {
+            world = world.with_dwell(d.into()).map_err(|e| e.to_string())?;
         }
-        Source::File(path) => World::from_file(path),
+        worlds.push(world);
     }
-    .map_err(|e| e.to_string())?;
-    if let Some(d) = dwell {
-        world = world.with_dwell(d.into()).map_err(|e| e.to_string())?;
+    Ok(worlds)
+}
+
+/// The world file's text with its `[[robot]]` entries in a shuffled order
+/// (Fisher–Yates, seeded by `seed`): the same problem, another search.
+fn shuffled_robots(text: &str, seed: u64) -> Result<String, String> {
+    use rand_chacha::rand_core::{Rng, SeedableRng};
+    let mut table: toml::Table = text.parse().map_err(|e| format!("{e}"))?;
+    if let Some(toml::Value::Array(robots)) = table.get_mut("robot") {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        for i in (1..robots.len()).rev() {
+            let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+            robots.swap(i, j);
+        }
     }
-    Ok(world)
+    toml::to_string(&table).map_err(|e| format!("{e}"))
 }
 
 /// The title printed above a table's rows.
@@ -176,8 +216,10 @@ fn summary(table: Option<u8>, rows: &[Row]) -> String {
 /// (sat, unsat or unknown), 1 if a row failed (planner error or a plan that
 /// failed its re-check) or the sweep was interrupted, 2 for bad input.
 pub fn run(args: &BenchArgs) -> u8 {
-    if !(args.timeout.is_finite() && args.timeout > 0.0) || args.repeat == 0 {
-        eprintln!("error: --timeout must be a positive number of seconds and --repeat at least 1");
+    if !(args.timeout.is_finite() && args.timeout > 0.0) || args.repeat == 0 || args.orders == 0 {
+        eprintln!(
+            "error: --timeout must be a positive number of seconds, --repeat and --orders at least 1"
+        );
         return super::EXIT_BAD_INPUT;
     }
     if args.sim {
@@ -198,8 +240,8 @@ pub fn run(args: &BenchArgs) -> u8 {
     // that bad input stops the sweep before it starts.
     let worlds = match jobs
         .iter()
-        .map(|j| load(j, args.dwell))
-        .collect::<Result<Vec<World>, String>>()
+        .map(|j| load(j, args.dwell, args.orders))
+        .collect::<Result<Vec<Vec<World>>, String>>()
     {
         Ok(w) => w,
         Err(e) => {
@@ -254,6 +296,7 @@ pub fn run(args: &BenchArgs) -> u8 {
                 println!("\n{}\n{}", title(job.table), row::text_header());
             });
         }
+        let runs = args.repeat * world.len();
         let row = row::measure(
             &job.name,
             job.table,
@@ -262,8 +305,8 @@ pub fn run(args: &BenchArgs) -> u8 {
             &options,
             args.repeat,
             |r| {
-                if args.repeat > 1 {
-                    progress.set_message(format!("{} run {r}/{}", job.name, args.repeat));
+                if runs > 1 {
+                    progress.set_message(format!("{} run {r}/{runs}", job.name));
                 }
             },
         );
@@ -347,5 +390,33 @@ fn run_sim(args: &BenchArgs) -> u8 {
         super::EXIT_NO_PLAN
     } else {
         super::EXIT_OK
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A shuffle keeps every robot entry and the world loads; some seed
+    /// moves the first robot.
+    #[test]
+    fn shuffled_robots_are_the_same_robots() {
+        let text = smcplan::world::variants::cross(8, 2);
+        let names = |world: &World| -> Vec<String> {
+            world.robots.iter().map(|r| r.name.clone()).collect()
+        };
+        let own = World::from_toml_str(&text, "cross", "cross").expect("the cross loads");
+        let mut moved = false;
+        for seed in 1..4 {
+            let shuffled = shuffled_robots(&text, seed).expect("a shuffle");
+            let world = World::from_toml_str(&shuffled, "cross", "cross").expect("it loads");
+            let (mut a, mut b) = (names(&own), names(&world));
+            moved |= a != b;
+            a.sort();
+            b.sort();
+            assert_eq!(a, b, "seed {seed}");
+            assert_eq!(world.formula_text, own.formula_text, "the same mission");
+        }
+        assert!(moved, "no seed changed the order");
     }
 }

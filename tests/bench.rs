@@ -13,7 +13,7 @@ use std::path::Path;
 use std::process::Command;
 
 /// Every field of a row, as documented in the README ("Speed").
-const FIELDS: [&str; 28] = [
+const FIELDS: [&str; 29] = [
     "instance",
     "table",
     "status",
@@ -22,6 +22,7 @@ const FIELDS: [&str; 28] = [
     "horizon",
     "loop_start",
     "dwell",
+    "orders",
     "runs",
     "total_seconds",
     "run_seconds",
@@ -93,6 +94,7 @@ fn check_single_row(args: &[&str], instance: &str, table: u64) {
     assert!(row["message"].is_null(), "{row}");
     assert!(row["horizon"].as_u64().is_some_and(|l| l > 0), "{row}");
     assert_eq!(row["dwell"], 4);
+    assert_eq!(row["orders"], 1);
     assert_eq!(row["runs"], 1);
     assert_eq!(row["run_seconds"].as_array().map(Vec::len), Some(1));
     for number in [
@@ -162,6 +164,20 @@ fn table3_smallest_cross_row() {
     assert_eq!(lines[1].split(',').count(), FIELDS.len(), "{text}");
     let leftovers = std::fs::read_dir(dir.path()).map_or(0, |d| d.count());
     assert_eq!(leftovers, 1, "no temporary file is left beside the CSV");
+}
+
+/// `--orders 3`: the row is the median of three runs, one per robot order,
+/// each re-checked.
+#[test]
+fn robot_orders_are_runs_of_one_row() {
+    let (rows, _) = bench(&["--table", "3", "--filter", "cross/N=2/k=2", "--orders", "3"]);
+    assert_eq!(rows.len(), 1, "{rows:?}");
+    let row = &rows[0];
+    assert_eq!(row["status"], "sat", "{row}");
+    assert_eq!(row["recheck"], true, "{row}");
+    assert_eq!(row["orders"], 3);
+    assert_eq!(row["runs"], 3);
+    assert_eq!(row["run_seconds"].as_array().map(Vec::len), Some(3));
 }
 
 #[test]

@@ -52,7 +52,10 @@ pub struct Row {
     pub loop_start: Option<usize>,
     /// Samples per Boolean step.
     pub dwell: usize,
-    /// Runs made (fewer than `--repeat` when a run did not answer sat).
+    /// Robot orders run (`--orders`: the world's own, then shuffles).
+    pub orders: usize,
+    /// Runs made, over all orders (fewer than orders × `--repeat` when a run
+    /// did not answer sat: that order's repeats stop there).
     pub runs: usize,
     /// Wall-clock seconds of the median run; null for a failed row.
     pub total_seconds: Option<f64>,
@@ -165,39 +168,47 @@ fn run_once(world: &World, options: &PlanOptions) -> Run {
     }
 }
 
-/// Runs the planner up to `repeat` times (at least once) on `world` and
-/// makes the row of the median run by total time (the upper median for an
-/// even count). Repeating stops at the first run that is not sat: a failure
-/// fails the row, a timeout makes it unknown. `on_run(r)` is called before
-/// run r (from 1).
+/// Runs the planner up to `repeat` times (at least once) on each of
+/// `worlds` (one problem in several robot orders) and makes the row of the
+/// median run by total time (the upper median for an even count), a run
+/// that did not answer sat counting as slower than every sat one. An
+/// order's repeats stop at its first run that is not sat; a failure (a plan
+/// that fails the re-check, a planner error) stops all and fails the row.
+/// `on_run(r)` is called before run r (from 1, over all orders).
 pub fn measure(
     instance: &str,
     table: Option<u8>,
     paper: Paper,
-    world: &World,
+    worlds: &[World],
     options: &PlanOptions,
     repeat: usize,
     mut on_run: impl FnMut(usize),
 ) -> Row {
     let mut runs: Vec<Run> = vec![];
-    for r in 1..=repeat.max(1) {
-        on_run(r);
-        let run = run_once(world, options);
-        let sat = run.status == Status::Sat;
-        runs.push(run);
-        if !sat {
-            break;
+    'orders: for world in worlds {
+        for _ in 1..=repeat.max(1) {
+            on_run(runs.len() + 1);
+            let run = run_once(world, options);
+            let status = run.status;
+            runs.push(run);
+            match status {
+                Status::Sat => {}
+                Status::Failed => break 'orders,
+                _ => break,
+            }
         }
     }
     let run_seconds: Vec<f64> = runs.iter().map(|r| r.stats.total_seconds).collect();
     let n = runs.len();
-    // There is at least one run; the last one decides when repeating stopped early.
-    let last_status = runs.last().map_or(Status::Failed, |r| r.status);
-    let median = if last_status == Status::Sat {
-        runs.sort_by(|a, b| a.stats.total_seconds.total_cmp(&b.stats.total_seconds));
-        n / 2
+    let median = if let Some(f) = runs.iter().position(|r| r.status == Status::Failed) {
+        f
     } else {
-        n - 1
+        let rank = |r: &Run| (r.status != Status::Sat, r.stats.total_seconds);
+        runs.sort_by(|a, b| {
+            let (a, b) = (rank(a), rank(b));
+            a.0.cmp(&b.0).then(a.1.total_cmp(&b.1))
+        });
+        n / 2
     };
     let run = &runs[median];
     let s = &run.stats;
@@ -210,7 +221,8 @@ pub fn measure(
         message: run.message.clone(),
         horizon: run.horizon,
         loop_start: run.loop_start,
-        dwell: world.planner.dwell,
+        dwell: worlds.first().map_or(1, |w| w.planner.dwell),
+        orders: worlds.len(),
         runs: n,
         total_seconds: total,
         run_seconds,
@@ -307,6 +319,7 @@ const CSV_COLUMNS: &[&str] = &[
     "horizon",
     "loop_start",
     "dwell",
+    "orders",
     "runs",
     "total_seconds",
     "run_seconds",
@@ -357,6 +370,7 @@ pub fn csv_line(row: &Row) -> String {
         row.horizon.to_string(),
         opt(row.loop_start.map(|k| k.to_string())),
         row.dwell.to_string(),
+        row.orders.to_string(),
         row.runs.to_string(),
         opt(row.total_seconds.map(|t| t.to_string())),
         runs.join(";"),
@@ -414,7 +428,7 @@ formula = "F (r1 in b)"
     fn row() -> Row {
         let world = World::from_toml_str(STRIP, "strip", "strip").expect("the strip loads");
         let options = PlanOptions::default();
-        measure("t", Some(3), Paper::Timeout, &world, &options, 1, |_| {})
+        measure("t", Some(3), Paper::Timeout, &[world], &options, 1, |_| {})
     }
 
     #[test]
