@@ -64,7 +64,7 @@ pub struct BenchArgs {
     list: bool,
     /// Time execution and log writing instead of planning: the shipped worlds
     /// (`worlds/*.toml`) and lanes-8 (eight robots), or the world files named.
-    #[arg(long, conflicts_with_all = ["table", "filter", "list", "csv", "dwell"])]
+    #[arg(long, conflicts_with_all = ["table", "filter", "list", "csv", "dwell", "orders"])]
     sim: bool,
 }
 
@@ -397,8 +397,8 @@ fn run_sim(args: &BenchArgs) -> u8 {
 mod tests {
     use super::*;
 
-    /// A shuffle keeps every robot entry and the world loads; some seed
-    /// moves the first robot.
+    /// A shuffle keeps every robot entry and the mission, and the world
+    /// loads; some seed changes the order.
     #[test]
     fn shuffled_robots_are_the_same_robots() {
         let text = smcplan::world::variants::cross(8, 2);
