@@ -10,7 +10,9 @@
 //! the plane, velocities and inputs turn with it). So a pattern learnt in
 //! one arm of the paper's cross holds in the other three, and the SAT
 //! solver need not propose them one by one. Start states are not mapped: a
-//! certificate that depends on them has no image.
+//! certificate that depends on them has no image. The encoding learns the
+//! images of one-robot patterns only: those of pairs cost the search more
+//! iterations than they saved (see the README, "After the symmetric images").
 
 use crate::convex::Guard;
 use crate::world::World;
