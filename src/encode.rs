@@ -493,8 +493,10 @@ impl<'w> Encoding<'w> {
         };
         let from = self.loop_patterns.len();
         self.add_loop_pattern(pattern);
-        for p in from..self.loop_patterns.len() {
-            self.block_loop_pattern(p, horizon);
+        // Its images are blocked at this horizon already; the pattern itself
+        // is not, having been learnt on no proposal.
+        if from < self.loop_patterns.len() {
+            self.block_loop_pattern(from, horizon);
         }
     }
 
