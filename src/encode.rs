@@ -406,8 +406,13 @@ impl<'w> Encoding<'w> {
 
     /// The pattern with its robots replaced by every robot (or ordered pair)
     /// of the same dynamics class; the pattern itself comes first. A
-    /// pattern with a loop closure is renamed when it is about one robot's
-    /// lasso end only.
+    /// pattern with a loop closure is renamed when it is about the lasso's
+    /// end of one robot, or of a pair at dwell > 1: the robots the closure
+    /// alone holds are left out of its program (see
+    /// `convex::robots_constrained`), so it is that robot's or pair's
+    /// program from a free start, the same for every like robot or pair.
+    /// (fig1-team N = 6 at dwell 4: 328 → 184 iterations at horizon 28,
+    /// most of its certificates being a pair's lasso end.)
     fn renamed(&self, pattern: &[Guard]) -> Vec<Vec<Guard>> {
         let mut involved: Vec<usize> = vec![];
         let mut has_loop = false;
@@ -422,8 +427,12 @@ impl<'w> Encoding<'w> {
         involved.dedup();
         // A loop closure holds every robot, but one that only it holds can
         // rest apart (see `convex::robots_constrained`): a lasso's end of
-        // one robot is that robot's program alone.
-        if has_loop && involved.len() != 1 {
+        // one robot or a pair is that robot's or pair's program alone.
+        // Pairs' only at dwell > 1: at dwell 1 they cost cross N = 7 / 8
+        // more iterations (medians over three robot orders 309 → 503 and
+        // 383 → 749).
+        let most = if self.world.planner.dwell > 1 { 2 } else { 1 };
+        if has_loop && involved.len() > most {
             return vec![pattern.to_vec()];
         }
         let n = self.world.robots.len();

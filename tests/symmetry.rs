@@ -1,7 +1,8 @@
 //! The world's symmetries against the programs themselves: a pattern and
 //! its image under a symmetry are infeasible from a free start together or
 //! feasible together, on random patterns of the paper's cross (one robot's
-//! cells, a pair's cells and separations, a lasso's end); a world whose
+//! cells, a pair's cells and separations, a lasso's end); a pair's lasso
+//! end is learnt for every like pair; a world whose
 //! cells or dynamics are not symmetric gets no symmetry; and a search that
 //! learns the images finds a plan at the same horizon as one that does not.
 
@@ -246,6 +247,63 @@ fn a_lasso_end_is_blocked_at_once_for_every_image() {
     let start = world.start_cell(0);
     let rest = [in_cell(0, 2, start), in_cell(0, 3, start)];
     assert!(!enc.blocked_within(&lits(&rest)));
+}
+
+/// A pair's lasso end is learnt for every like ordered pair (at dwell > 1,
+/// where the search uses it): the robots
+/// the loop closure alone holds are left out of its program, so it is the
+/// pair's program from a free start, the same for any two like robots.
+/// Each renamed pattern is blocked at once and is infeasible on its own.
+#[test]
+fn a_pairs_lasso_end_is_blocked_for_every_like_pair() {
+    // Pairs' lasso ends are renamed at dwell > 1 only.
+    let mut world = cross(3, 2);
+    world.planner.dwell = 4;
+    let mut stats = ConvexStats::default();
+    let holds = |p: &[Guard], stats: &mut ConvexStats| convex::loop_pattern_holds(&world, p, stats);
+    // Robot 0 entering a neighbouring cell at the end, robot 1 ahead of it
+    // there and resting together: a pair's pattern that holds while robot
+    // 0's part alone does not.
+    let n_cells = world.cells.len();
+    let pattern = (0..n_cells)
+        .flat_map(|a| world.cells[a].neighbours.iter().map(move |&b| (a, b)))
+        .flat_map(|(a, b)| (0..n_cells).flat_map(move |c| (0..4).map(move |dir| (a, b, c, dir))))
+        .map(|(a, b, c, dir)| {
+            vec![
+                in_cell(0, 2, a),
+                in_cell(0, 3, b),
+                in_cell(1, 3, c),
+                Guard::Separation {
+                    a: 0,
+                    b: 1,
+                    t: 3,
+                    axis: dir / 2,
+                    positive: dir % 2 == 0,
+                },
+                Guard::LoopClosure { horizon: 3, k: 3 },
+            ]
+        })
+        .find(|p| {
+            let alone = [p[0], p[1], p[4]];
+            holds(p, &mut stats) && !holds(&alone, &mut stats)
+        })
+        .expect("a pair's lasso end that fails only with the pair");
+    let mut enc = Encoding::new(&world);
+    enc.add_horizon(3);
+    let lits = |enc: &Encoding, p: &[Guard]| -> Vec<_> {
+        p.iter()
+            .map(|g| enc.guard_literal(g).expect("the guard has a literal"))
+            .collect()
+    };
+    enc.clear_blocked();
+    let own = lits(&enc, &pattern);
+    enc.block(&own);
+    enc.add_loop_pattern(pattern.clone());
+    for map in [[1, 0, 2], [0, 2, 1], [2, 1, 0], [1, 2, 0], [2, 0, 1]] {
+        let like: Vec<Guard> = pattern.iter().map(|g| g.with_robots(&map)).collect();
+        assert!(enc.blocked_within(&lits(&enc, &like)), "{like:?}");
+        assert!(holds(&like, &mut stats), "{like:?}");
+    }
 }
 
 /// The images are sound clauses: with and without them the search finds a
