@@ -24,7 +24,7 @@
 use crate::convex::Guard;
 use crate::ltl::{AreaRef, Atom, Cmp, Formula};
 use crate::world::World;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use varisat::{ExtendFormula, Lit, Solver};
 
 /// A formula in negation normal form, nodes hash-consed by index.
@@ -329,8 +329,8 @@ impl<'w> Encoding<'w> {
     /// [`crate::convex::shift_invariant_pattern`]), blocking it at every step
     /// built so far and at every step added later. Since it holds from any
     /// start state, it holds as well for every robot with the same dynamics
-    /// and bounds: it is learnt for each of them at once (patterns of one or
-    /// two robots).
+    /// and bounds: it is learnt for each of them at once (patterns of up to
+    /// [`RENAMED_ROBOTS`] robots).
     pub fn add_pattern(&mut self, pattern: Vec<Guard>) {
         let span = pattern.iter().map(Guard::time).max().unwrap_or(0);
         for variant in self.robot_variants(&pattern) {
@@ -372,8 +372,8 @@ impl<'w> Encoding<'w> {
         &self.inner_boxes
     }
 
-    /// The pattern with its robots replaced by every robot (or ordered pair)
-    /// of the same dynamics class; for a pattern of one robot, each of those
+    /// The pattern with its robots replaced by every like robot, pair, … (see
+    /// [`Self::renamed`]); for a pattern of one robot, each of those
     /// under every symmetry of the world too (see [`crate::symmetry`]). The
     /// pattern itself comes first.
     ///
@@ -404,15 +404,16 @@ impl<'w> Encoding<'w> {
         variants
     }
 
-    /// The pattern with its robots replaced by every robot (or ordered pair)
-    /// of the same dynamics class; the pattern itself comes first. A
-    /// pattern with a loop closure is renamed when it is about the lasso's
-    /// end of one robot, or of a pair at dwell > 1: the robots the closure
-    /// alone holds are left out of its program (see
+    /// The pattern with its robots replaced by every choice of distinct
+    /// robots of the same dynamics classes (see [`like_robot_maps`]); the
+    /// pattern itself comes first. Patterns of up to [`RENAMED_ROBOTS`]
+    /// robots are renamed. A pattern with a loop closure is renamed when it
+    /// is about the lasso's end of one robot, or of a pair at dwell > 1:
+    /// the robots the closure alone holds are left out of its program (see
     /// `convex::robots_constrained`), so it is that robot's or pair's
     /// program from a free start, the same for every like robot or pair.
-    /// (fig1-team N = 6 at dwell 4: 328 → 184 iterations at horizon 28,
-    /// most of its certificates being a pair's lasso end.)
+    /// (fig1-team N = 6 at dwell 4: 328 → 184 iterations at horizon 28, most
+    /// of its certificates being a pair's lasso end.)
     fn renamed(&self, pattern: &[Guard]) -> Vec<Vec<Guard>> {
         let mut involved: Vec<usize> = vec![];
         let mut has_loop = false;
@@ -430,29 +431,22 @@ impl<'w> Encoding<'w> {
         // one robot or a pair is that robot's or pair's program alone.
         // Pairs' only at dwell > 1: at dwell 1 they cost cross N = 7 / 8
         // more iterations (medians over three robot orders 309 → 503 and
-        // 383 → 749).
-        let most = if self.world.planner.dwell > 1 { 2 } else { 1 };
-        if has_loop && involved.len() > most {
+        // 383 → 749); and never more robots' (fig1-team N = 6 at dwell 4:
+        // 12586 → 18255 programs with those of three robots).
+        let most = match (has_loop, self.world.planner.dwell > 1) {
+            (false, _) => RENAMED_ROBOTS,
+            (true, true) => 2,
+            (true, false) => 1,
+        };
+        if involved.len() > most {
             return vec![pattern.to_vec()];
         }
-        let n = self.world.robots.len();
-        let class = &self.robot_class;
-        let maps: Vec<Vec<usize>> = match involved[..] {
-            [a] => (0..n)
-                .filter(|&x| class[x] == class[a])
-                .map(|x| map_of(n, &[(a, x)]))
-                .collect(),
-            [a, b] => (0..n)
-                .flat_map(|x| (0..n).map(move |y| (x, y)))
-                .filter(|&(x, y)| x != y && class[x] == class[a] && class[y] == class[b])
-                .map(|(x, y)| map_of(n, &[(a, x), (b, y)]))
-                .collect(),
-            _ => vec![(0..n).collect()],
-        };
+        let maps = like_robot_maps(&involved, &self.robot_class);
         let mut variants = vec![pattern.to_vec()];
+        let mut seen: HashSet<Vec<Guard>> = variants.iter().cloned().collect();
         for map in maps {
             let v: Vec<Guard> = pattern.iter().map(|g| g.with_robots(&map)).collect();
-            if !variants.contains(&v) {
+            if seen.insert(v.clone()) {
                 variants.push(v);
             }
         }
@@ -1274,6 +1268,44 @@ fn robot_classes(world: &World) -> Vec<usize> {
                 .unwrap_or(i)
         })
         .collect()
+}
+
+/// The most robots a learnt pattern is renamed for: a pattern of k robots
+/// has n!/(n−k)! renamings among n like robots (1680 of four among eight),
+/// each blocked at every shift. Renaming those of three and four robots too
+/// (mostly a robot held back by the robots ahead of it) paid: over three
+/// robot orders each, fig1-team at dwell 6 took 149.8 → 106.9 s in all its
+/// runs and cross N = 5..8 at dwell 1 187 → 140 s.
+pub const RENAMED_ROBOTS: usize = 4;
+
+/// Every renaming of `robots` (sorted, distinct) onto distinct robots of the
+/// same classes (`class[i]` is robot i's), as maps over all robots (the
+/// others fixed), in lexicographic order of the images: the identity is
+/// among them.
+fn like_robot_maps(robots: &[usize], class: &[usize]) -> Vec<Vec<usize>> {
+    fn extend(
+        robots: &[usize],
+        class: &[usize],
+        chosen: &mut Vec<usize>,
+        maps: &mut Vec<Vec<usize>>,
+    ) {
+        let Some(&next) = robots.get(chosen.len()) else {
+            let pairs: Vec<(usize, usize)> =
+                robots.iter().copied().zip(chosen.iter().copied()).collect();
+            maps.push(map_of(class.len(), &pairs));
+            return;
+        };
+        for x in 0..class.len() {
+            if class[x] == class[next] && !chosen.contains(&x) {
+                chosen.push(x);
+                extend(robots, class, chosen, maps);
+                chosen.pop();
+            }
+        }
+    }
+    let mut maps = vec![];
+    extend(robots, class, &mut vec![], &mut maps);
+    maps
 }
 
 /// A robot renaming: identity except for the given pairs.

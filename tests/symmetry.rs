@@ -2,7 +2,8 @@
 //! its image under a symmetry are infeasible from a free start together or
 //! feasible together, on random patterns of the paper's cross (one robot's
 //! cells, a pair's cells and separations, a lasso's end); a pair's lasso
-//! end is learnt for every like pair; a world whose
+//! end is learnt for every like pair, a pattern of three robots for every
+//! like triple; a world whose
 //! cells or dynamics are not symmetric gets no symmetry; and a search that
 //! learns the images finds a plan at the same horizon as one that does not.
 
@@ -304,6 +305,58 @@ fn a_pairs_lasso_end_is_blocked_for_every_like_pair() {
         assert!(enc.blocked_within(&lits(&enc, &like)), "{like:?}");
         assert!(holds(&like, &mut stats), "{like:?}");
     }
+}
+
+/// A pattern of three robots is learnt for every like ordered triple: from
+/// a free start the robots' own starts do not matter, so the program of any
+/// three like robots is the same. Each renamed pattern is blocked at once
+/// and is infeasible on its own.
+#[test]
+fn a_pattern_of_three_robots_is_learnt_for_every_like_triple() {
+    let world = cross(4, 2);
+    let mut stats = ConvexStats::default();
+    let separation = |a: usize, b: usize, dir: usize| Guard::Separation {
+        a,
+        b,
+        t: 1,
+        axis: dir / 2,
+        positive: dir.is_multiple_of(2),
+    };
+    // Three robots each ahead of the next along x, in a cycle: infeasible
+    // from any start (the gaps would add up to 3ε around a loop that sums to
+    // zero), so a pattern at every shift.
+    let certificate = vec![
+        separation(0, 1, 0),
+        separation(1, 2, 0),
+        separation(0, 2, 1),
+    ];
+    let pattern = convex::shift_invariant_pattern(&world, &certificate, &mut stats)
+        .expect("infeasible from a free start");
+    let mut enc = Encoding::new(&world);
+    enc.add_horizon(3);
+    enc.clear_blocked();
+    enc.add_pattern(pattern);
+    let mut triples = 0;
+    for x in 0..4 {
+        for y in (0..4).filter(|&y| y != x) {
+            for z in (0..4).filter(|&z| z != x && z != y) {
+                let mut map = vec![0; 4];
+                (map[0], map[1], map[2]) = (x, y, z);
+                let like: Vec<Guard> = certificate.iter().map(|g| g.with_robots(&map)).collect();
+                let lits: Vec<_> = like
+                    .iter()
+                    .map(|g| enc.guard_literal(g).expect("the guard has a literal"))
+                    .collect();
+                assert!(enc.blocked_within(&lits), "{like:?}");
+                assert!(
+                    convex::shift_invariant_pattern(&world, &like, &mut stats).is_some(),
+                    "{like:?}"
+                );
+                triples += 1;
+            }
+        }
+    }
+    assert_eq!(triples, 24);
 }
 
 /// The images are sound clauses: with and without them the search finds a
