@@ -438,7 +438,11 @@ impl<'w> Encoding<'w> {
             (true, true) => 2,
             (true, false) => 1,
         };
-        if involved.len() > most {
+        // Past two robots the renamings multiply (each blocked at every
+        // shift), so a pattern of more is renamed only where they are few.
+        let too_many =
+            involved.len() > 2 && renamings(&involved, &self.robot_class) > MOST_RENAMINGS;
+        if involved.len() > most || too_many {
             return vec![pattern.to_vec()];
         }
         let maps = like_robot_maps(&involved, &self.robot_class);
@@ -1278,6 +1282,28 @@ fn robot_classes(world: &World) -> Vec<usize> {
 /// runs and cross N = 5..8 at dwell 1 187 → 140 s.
 pub const RENAMED_ROBOTS: usize = 4;
 
+/// The most renamings a pattern of three or four robots is learnt with: the
+/// 1680 of four robots among eight like ones, not the 116280 among twenty,
+/// whose clauses would swamp the SAT instance.
+pub const MOST_RENAMINGS: usize = 2000;
+
+/// How many maps [`like_robot_maps`] gives for `robots`: for each class,
+/// s!/(s − m)! for its s robots of which the pattern names m (saturating).
+fn renamings(robots: &[usize], class: &[usize]) -> usize {
+    let mut count = 1usize;
+    let mut classes: Vec<usize> = robots.iter().map(|&r| class[r]).collect();
+    classes.sort_unstable();
+    classes.dedup();
+    for c in classes {
+        let size = class.iter().filter(|&&k| k == c).count();
+        let named = robots.iter().filter(|&&r| class[r] == c).count();
+        for i in 0..named {
+            count = count.saturating_mul(size - i);
+        }
+    }
+    count
+}
+
 /// Every renaming of `robots` (sorted, distinct) onto distinct robots of the
 /// same classes (`class[i]` is robot i's), as maps over all robots (the
 /// others fixed), in lexicographic order of the images: the identity is
@@ -1404,4 +1430,41 @@ const ORDER_SLACK: f64 = 1e-8;
 #[derive(Debug, Clone)]
 struct OrderAnchor {
     levels: Vec<[Vec<Lit>; 2]>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{like_robot_maps, renamings};
+
+    /// The count that decides whether a pattern is renamed is the number of
+    /// renamings made, over robots of two classes; each map is injective,
+    /// keeps classes, and the identity is among them.
+    #[test]
+    fn renamings_count_the_like_robot_maps() {
+        // Robots 0, 1, 3, 4 of class 0; robots 2, 5 of class 2.
+        let class = [0, 0, 2, 0, 0, 2];
+        for robots in [
+            vec![0],
+            vec![0, 1],
+            vec![0, 2],
+            vec![0, 1, 2],
+            vec![0, 1, 3, 5],
+        ] {
+            let maps = like_robot_maps(&robots, &class);
+            assert_eq!(maps.len(), renamings(&robots, &class), "{robots:?}");
+            let identity: Vec<usize> = (0..class.len()).collect();
+            assert!(maps.contains(&identity), "{robots:?}");
+            for map in &maps {
+                let mut images: Vec<usize> = robots.iter().map(|&r| map[r]).collect();
+                assert!(robots.iter().all(|&r| class[map[r]] == class[r]));
+                images.sort_unstable();
+                images.dedup();
+                assert_eq!(images.len(), robots.len(), "{map:?}");
+            }
+        }
+        // 4·3·2 for three of class 0 and 2 for one of class 2.
+        assert_eq!(renamings(&[0, 1, 3, 5], &class), 48);
+        // Four of twenty like robots: far past the cap.
+        assert_eq!(renamings(&[0, 1, 2, 3], &[0; 20]), 20 * 19 * 18 * 17);
+    }
 }
