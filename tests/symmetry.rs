@@ -3,9 +3,9 @@
 //! feasible together, on random patterns of the paper's cross (one robot's
 //! cells, a pair's cells and separations, a lasso's end); a pair's lasso
 //! end is learnt for every like pair, a pattern of three robots for every
-//! like triple; a world whose
-//! cells or dynamics are not symmetric gets no symmetry; and a search that
-//! learns the images finds a plan at the same horizon as one that does not.
+//! like triple; a world whose cells or dynamics are not symmetric gets no
+//! symmetry; and a search that learns the images finds a plan at the same
+//! horizon as one that does not.
 
 use proptest::prelude::*;
 use smcplan::convex::{self, ConvexStats, Guard};
@@ -251,10 +251,10 @@ fn a_lasso_end_is_blocked_at_once_for_every_image() {
 }
 
 /// A pair's lasso end is learnt for every like ordered pair (at dwell > 1,
-/// where the search uses it): the robots
-/// the loop closure alone holds are left out of its program, so it is the
-/// pair's program from a free start, the same for any two like robots.
-/// Each renamed pattern is blocked at once and is infeasible on its own.
+/// where the search uses it): the robots the loop closure alone holds are
+/// left out of its program, so it is the pair's program from a free start,
+/// the same for any two like robots. Each renamed pattern is blocked at
+/// once and is infeasible on its own.
 #[test]
 fn a_pairs_lasso_end_is_blocked_for_every_like_pair() {
     // Pairs' lasso ends are renamed at dwell > 1 only.
@@ -262,9 +262,9 @@ fn a_pairs_lasso_end_is_blocked_for_every_like_pair() {
     world.planner.dwell = 4;
     let mut stats = ConvexStats::default();
     let holds = |p: &[Guard], stats: &mut ConvexStats| convex::loop_pattern_holds(&world, p, stats);
-    // Robot 0 entering a neighbouring cell at the end, robot 1 ahead of it
-    // there and resting together: a pair's pattern that holds while robot
-    // 0's part alone does not.
+    // Robot 0 entering a neighbouring cell at the end, robot 1 in some cell
+    // a separation apart from it, the lasso closing at once: a pair's
+    // pattern that holds while robot 0's part alone does not.
     let n_cells = world.cells.len();
     let pattern = (0..n_cells)
         .flat_map(|a| world.cells[a].neighbours.iter().map(move |&b| (a, b)))
