@@ -197,6 +197,26 @@ fn separations_turn_with_the_plane() {
     );
 }
 
+/// The literals of `guards` at the encoding's current horizons.
+fn literals(enc: &Encoding, guards: &[Guard]) -> Vec<varisat::Lit> {
+    guards
+        .iter()
+        .map(|g| enc.guard_literal(g).expect("the guard has a literal"))
+        .collect()
+}
+
+/// An encoding at horizon 3 that has learnt `pattern` as the search learns a
+/// lasso's end: the certificate itself blocked, then its loop pattern.
+fn learnt_lasso_end<'w>(world: &'w World, pattern: &[Guard]) -> Encoding<'w> {
+    let mut enc = Encoding::new(world);
+    enc.add_horizon(3);
+    enc.clear_blocked();
+    let own = literals(&enc, pattern);
+    enc.block(&own);
+    enc.add_loop_pattern(pattern.to_vec());
+    enc
+}
+
 /// A lasso's end learnt for one robot is blocked at once, at the horizon
 /// it was learnt at, for the like robot and in the symmetric cells: a
 /// proposal that meets one of those images is known to fail without a
@@ -219,19 +239,8 @@ fn a_lasso_end_is_blocked_at_once_for_every_image() {
         })
         .find(|p| convex::loop_pattern_holds(&world, p, &mut stats))
         .expect("a lasso's end that cannot rest at once");
-    let mut enc = Encoding::new(&world);
-    enc.add_horizon(3);
-    let lits = |enc: &Encoding, p: &[Guard]| -> Vec<_> {
-        p.iter()
-            .map(|g| enc.guard_literal(g).expect("the guard has a literal"))
-            .collect()
-    };
-    // As the search learns it: the certificate itself, then its pattern.
-    enc.clear_blocked();
-    let own = lits(&enc, &pattern);
-    enc.block(&own);
-    enc.add_loop_pattern(pattern.clone());
-    let lits = |p: &[Guard]| lits(&enc, p);
+    let enc = learnt_lasso_end(&world, &pattern);
+    let lits = |p: &[Guard]| literals(&enc, p);
     let like: Vec<Guard> = pattern.iter().map(|g| g.with_robots(&[1, 0])).collect();
     assert!(enc.blocked_within(&lits(&like)), "the like robot: {like:?}");
     for symmetry in world_symmetries(&world) {
@@ -289,20 +298,10 @@ fn a_pairs_lasso_end_is_blocked_for_every_like_pair() {
             holds(p, &mut stats) && !holds(&alone, &mut stats)
         })
         .expect("a pair's lasso end that fails only with the pair");
-    let mut enc = Encoding::new(&world);
-    enc.add_horizon(3);
-    let lits = |enc: &Encoding, p: &[Guard]| -> Vec<_> {
-        p.iter()
-            .map(|g| enc.guard_literal(g).expect("the guard has a literal"))
-            .collect()
-    };
-    enc.clear_blocked();
-    let own = lits(&enc, &pattern);
-    enc.block(&own);
-    enc.add_loop_pattern(pattern.clone());
+    let enc = learnt_lasso_end(&world, &pattern);
     for map in [[1, 0, 2], [0, 2, 1], [2, 1, 0], [1, 2, 0], [2, 0, 1]] {
         let like: Vec<Guard> = pattern.iter().map(|g| g.with_robots(&map)).collect();
-        assert!(enc.blocked_within(&lits(&enc, &like)), "{like:?}");
+        assert!(enc.blocked_within(&literals(&enc, &like)), "{like:?}");
         assert!(holds(&like, &mut stats), "{like:?}");
     }
 }
@@ -343,11 +342,7 @@ fn a_pattern_of_three_robots_is_learnt_for_every_like_triple() {
                 let mut map = vec![0; 4];
                 (map[0], map[1], map[2]) = (x, y, z);
                 let like: Vec<Guard> = certificate.iter().map(|g| g.with_robots(&map)).collect();
-                let lits: Vec<_> = like
-                    .iter()
-                    .map(|g| enc.guard_literal(g).expect("the guard has a literal"))
-                    .collect();
-                assert!(enc.blocked_within(&lits), "{like:?}");
+                assert!(enc.blocked_within(&literals(&enc, &like)), "{like:?}");
                 assert!(
                     convex::shift_invariant_pattern(&world, &like, &mut stats).is_some(),
                     "{like:?}"
