@@ -1046,6 +1046,96 @@ fn farkas_support(
     set.to_vec()
 }
 
+/// The shortest run of `set`'s guards, heaviest Farkas weight first
+/// (`weights` in `set`'s order, `keep` first whatever its weight), that
+/// `still_infeasible` confirms, sorted; `set` itself when there are no
+/// weights. The run starts as long as the guards with at least 1 % of the
+/// largest weight and doubles until it is infeasible (the whole set is
+/// known to be), then is bisected: runs grow, so infeasibility grows with
+/// them. A guard of an interior-point ray can carry little weight and
+/// still be needed, so where one threshold's support is feasible the next
+/// threshold's is often most of the set; the run finds the few guards in
+/// about log₂ n programs, where a deletion filter over that support takes
+/// one per guard.
+fn ranked_support(
+    set: &[usize],
+    weights: &[f64],
+    keep: Option<usize>,
+    mut still_infeasible: impl FnMut(&[usize]) -> bool,
+) -> Vec<usize> {
+    let max = weights.iter().cloned().fold(0.0, f64::max);
+    if weights.len() != set.len() || max <= 0.0 {
+        return set.to_vec();
+    }
+    let weight = |i: usize| {
+        if Some(set[i]) == keep {
+            f64::INFINITY
+        } else {
+            weights[i]
+        }
+    };
+    let mut order: Vec<usize> = (0..set.len()).collect();
+    order.sort_by(|&a, &b| weight(b).total_cmp(&weight(a)));
+    let run = |n: usize| -> Vec<usize> {
+        let mut run: Vec<usize> = order[..n].iter().map(|&i| set[i]).collect();
+        run.sort_unstable();
+        run
+    };
+    let heavy = order
+        .iter()
+        .filter(|&&i| weight(i) >= SUPPORT_THRESHOLDS[0] * max)
+        .count();
+    // The run of `infeasible` guards is infeasible, that of `feasible` is
+    // not (or is empty).
+    let (mut feasible, mut infeasible) = (0, set.len());
+    let mut n = heavy.max(1);
+    while n < infeasible {
+        if still_infeasible(&run(n)) {
+            infeasible = n;
+        } else {
+            feasible = n;
+            n *= 2;
+        }
+    }
+    while feasible + 1 < infeasible {
+        let mid = (feasible + infeasible) / 2;
+        if still_infeasible(&run(mid)) {
+            infeasible = mid;
+        } else {
+            feasible = mid;
+        }
+    }
+    run(infeasible)
+}
+
+/// Cuts `set`, infeasible with Farkas weights `weights` (in its order),
+/// down to a certificate under `still_infeasible`, keeping `keep`.
+///
+/// In a world of one robot, the shortest infeasible run of its guards
+/// ranked by weight ([`ranked_support`]), with no deletion filter: the
+/// filter's programs mostly confirm guards the run already needs, and the
+/// certificates block about as many plans without it (Table I at dwell 4:
+/// 4963 → 4082 programs over k = 2..10; at dwell 1, k = 2..5: 21421 →
+/// 18372; Table II at dwell 1: 12023 → 10629). In a team, the Farkas
+/// support and a deletion filter, so that the set is irreducible: a
+/// team's certificates are renamed for like robots and must be as small
+/// as they can be (the same ranked run there: fig1-team at dwell 6 over
+/// three robot orders 108.8 → 164.7 s, cross at dwell 4 18.0 → 23.5 s).
+fn shrink(
+    world: &World,
+    guards: &[Guard],
+    set: &[usize],
+    weights: &[f64],
+    keep: Option<usize>,
+    mut still_infeasible: impl FnMut(&[usize]) -> bool,
+) -> Vec<usize> {
+    if world.robots.len() == 1 {
+        return ranked_support(set, weights, keep, still_infeasible);
+    }
+    let support = farkas_support(set, weights, keep, &mut still_infeasible);
+    deletion_filter(guards, support, keep, still_infeasible)
+}
+
 /// The guards (indices) of `robots`: their own, the loop closure and the
 /// separations between two of them.
 pub fn guards_among(guards: &[Guard], robots: &[usize]) -> Vec<usize> {
@@ -1343,7 +1433,7 @@ pub fn certificate(
             LpOutcome::Failed(_) => lo = mid,
         }
     }
-    let mut set = within(&set, lo, last);
+    let set = within(&set, lo, last);
     // 3. Farkas support of the window problem, confirmed by a re-solve.
     let reused = window_weights
         .filter(|(window, _)| *window == set)
@@ -1357,18 +1447,21 @@ pub fn certificate(
     };
     // Whether the current set has been seen infeasible on its own.
     let mut confirmed = false;
-    if let Some(weights) = weights {
-        confirmed = true;
-        set = farkas_support(&set, &weights, None, |support| {
-            infeasible_on(world, guards, support, &robots, horizon_of(support), stats)
-        });
-    }
-    // 4. Deletion filter.
-    let set = deletion_filter(guards, set, None, |trial| {
-        let infeasible = infeasible_on(world, guards, trial, &robots, horizon_of(trial), stats);
-        confirmed |= infeasible;
-        infeasible
-    });
+    let set = match weights {
+        Some(weights) => {
+            confirmed = true;
+            shrink(world, guards, &set, &weights, None, |trial| {
+                infeasible_on(world, guards, trial, &robots, horizon_of(trial), stats)
+            })
+        }
+        // 4. Without weights, the deletion filter alone, which confirms
+        // the set when one of its trials is infeasible.
+        None => deletion_filter(guards, set, None, |trial| {
+            let infeasible = infeasible_on(world, guards, trial, &robots, horizon_of(trial), stats);
+            confirmed |= infeasible;
+            infeasible
+        }),
+    };
     if !confirmed {
         return None;
     }
@@ -1416,9 +1509,10 @@ fn free_window(
         free_start_weights(world, &chosen, stats)
     };
     let (shortest, weights) = shortest_window(window, last + 1, |w| free(w, stats))?;
-    // The Farkas support, then a deletion filter, under the free-start test.
-    let support = farkas_support(&shortest, &weights, None, |w| free(w, stats).is_some());
-    let set = deletion_filter(guards, support, None, |w| free(w, stats).is_some());
+    // Cut down under the free-start test.
+    let set = shrink(world, guards, &shortest, &weights, None, |w| {
+        free(w, stats).is_some()
+    });
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
     let first = chosen.iter().map(Guard::time).min()?;
     let pattern = chosen.iter().map(|g| g.shifted_back(first)).collect();
@@ -1472,14 +1566,16 @@ fn free_loop_window(
         loop_pattern_weights(world, &chosen, stats)
     };
     let (shortest, weights) = shortest_window(window, horizon + 1 - earliest, |w| holds(w, stats))?;
-    // The Farkas support, then a deletion filter, under the same test; the
-    // loop closure stays (without it this is not a lasso's end).
-    let support = farkas_support(&shortest, &weights, Some(closure), |w| {
-        holds(w, stats).is_some()
-    });
-    Some(deletion_filter(guards, support, Some(closure), |w| {
-        holds(w, stats).is_some()
-    }))
+    // Cut down under the same test; the loop closure stays (without it
+    // this is not a lasso's end).
+    Some(shrink(
+        world,
+        guards,
+        &shortest,
+        &weights,
+        Some(closure),
+        |w| holds(w, stats).is_some(),
+    ))
 }
 
 /// Extra separation the plan keeps beyond ε, in metres: between two samples
@@ -1676,6 +1772,52 @@ mod tests {
         let owned: Vec<Vec<usize>> = blocks.iter().map(|b| b.rows.clone()).collect();
         // The term-less row stays with the first block.
         assert_eq!(owned, vec![vec![0, 2], vec![1], vec![]]);
+    }
+
+    proptest::proptest! {
+        /// The ranked support is the shortest run of the guards, heaviest
+        /// weight first (`keep` before all), that holds every guard the
+        /// test needs, whatever their weights; the whole set without
+        /// weights; and it costs at most about 2 log₂ n programs.
+        #[test]
+        fn the_ranked_support_is_the_shortest_infeasible_run(
+            weights in proptest::collection::vec(0.0f64..1.0, 1..40),
+            needed_mask in proptest::collection::vec(proptest::bool::ANY, 40),
+            keep_first in proptest::bool::ANY,
+        ) {
+            let n = weights.len();
+            // Guard indices 10.. so that indices and positions differ.
+            let set: Vec<usize> = (10..10 + n).collect();
+            let keep = keep_first.then_some(10);
+            let needed: Vec<usize> =
+                set.iter().copied().filter(|&g| needed_mask[g - 10]).collect();
+            let mut programs = 0;
+            let found = ranked_support(&set, &weights, keep, |trial| {
+                programs += 1;
+                needed.iter().all(|g| trial.contains(g))
+            });
+            // The expected run: guards by weight, `keep` first, up to the
+            // last needed one (or the first guard, when none is needed).
+            let mut order: Vec<usize> = (0..n).collect();
+            let rank = |i: usize| if Some(set[i]) == keep { f64::INFINITY } else { weights[i] };
+            order.sort_by(|&a, &b| rank(b).total_cmp(&rank(a)));
+            let max = weights.iter().cloned().fold(0.0, f64::max);
+            let last_needed = order.iter().rposition(|&i| needed.contains(&set[i]));
+            let expected_len = if max <= 0.0 {
+                n
+            } else {
+                last_needed.map_or(1, |p| p + 1)
+            };
+            let mut expected: Vec<usize> = order[..expected_len].iter().map(|&i| set[i]).collect();
+            expected.sort_unstable();
+            proptest::prop_assert_eq!(&found, &expected);
+            proptest::prop_assert!(needed.iter().all(|g| found.contains(g)));
+            if let Some(k) = keep {
+                proptest::prop_assert!(found.contains(&k));
+            }
+            let bound = 2 * (usize::BITS - n.leading_zeros()) as usize + 1;
+            proptest::prop_assert!(programs <= bound, "{programs} programs for {n} guards");
+        }
     }
 
     proptest::proptest! {
