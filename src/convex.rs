@@ -14,9 +14,11 @@
 //! Certificates: the Farkas ray clarabel returns for an infeasible LP is dense
 //! (an interior-point method), so rows are picked by relative weight, the pick
 //! is confirmed by re-solving it alone, and a deletion filter shrinks it to an
-//! irreducible set. Before that, the problem is cut down cheaply: each robot
-//! alone first (decomposition), then the shortest infeasible prefix of time
-//! (the dynamics are causal, so later constraints cannot matter to it).
+//! irreducible set (in a world of one robot, the shortest infeasible run of
+//! rows ranked by weight instead; see `shrink`). Before that, the problem is
+//! cut down cheaply: each robot alone first (decomposition), then the
+//! shortest infeasible prefix of time (the dynamics are causal, so later
+//! constraints cannot matter to it).
 
 use crate::world::World;
 use clarabel::algebra::CscMatrix;
@@ -1112,15 +1114,16 @@ fn ranked_support(
 /// down to a certificate under `still_infeasible`, keeping `keep`.
 ///
 /// In a world of one robot, the shortest infeasible run of its guards
-/// ranked by weight ([`ranked_support`]), with no deletion filter: the
-/// filter's programs mostly confirm guards the run already needs, and the
-/// certificates block about as many plans without it (Table I at dwell 4:
-/// 4963 → 4082 programs over k = 2..10; at dwell 1, k = 2..5: 21421 →
-/// 18372; Table II at dwell 1: 12023 → 10629). In a team, the Farkas
-/// support and a deletion filter, so that the set is irreducible: a
-/// team's certificates are renamed for like robots and must be as small
-/// as they can be (the same ranked run there: fig1-team at dwell 6 over
-/// three robot orders 108.8 → 164.7 s, cross at dwell 4 18.0 → 23.5 s).
+/// ranked by weight ([`ranked_support`]), with no deletion filter: most
+/// of the filter's programs would only confirm that a guard is needed,
+/// and without it the search takes fewer programs in all, if sometimes
+/// more iterations (Table I at dwell 4: 4963 → 4082 programs over
+/// k = 2..10; at dwell 1, k = 2..5: 21421 → 18372; Table II at dwell 1:
+/// 12023 → 10629). In a team, the Farkas support and a deletion filter,
+/// so that the set is irreducible: a team's certificates are renamed for
+/// every like robot, and there the smallest pays for its programs (the
+/// ranked run in teams: fig1-team at dwell 6 over three robot orders
+/// 108.8 → 164.7 s, cross at dwell 4 18.0 → 23.5 s).
 fn shrink(
     world: &World,
     guards: &[Guard],
@@ -1333,9 +1336,10 @@ pub struct Certificate {
 }
 
 /// Given guards `set` (indices into `guards`) that are infeasible together
-/// over `robots`, returns a small subset that is still infeasible: an
-/// irreducible set, found by the shortest infeasible window of time, the
-/// Farkas ray's support and a deletion filter. (The caller decomposes by
+/// over `robots`, returns a small subset that is still infeasible, found
+/// by the shortest infeasible window of time and then `shrink` (the
+/// Farkas ray's support and a deletion filter, irreducible; for one robot
+/// the ray's shortest infeasible ranked run). (The caller decomposes by
 /// robot first: a robot's own guards, over that robot alone.) `None` when
 /// no subset could be confirmed infeasible on its own (numerical trouble).
 ///
@@ -1476,7 +1480,7 @@ pub fn certificate(
 
 /// The shortest window of `prefix` (guards up to step `last`, infeasible
 /// together) that ends at `last` and is infeasible from a free start after
-/// the run-in, shrunk by a deletion filter under the same test; `None` when
+/// the run-in, cut down by `shrink` under the same test; `None` when
 /// even the whole prefix needs the plan's own start. Windows grow 1, 2, 4, …
 /// steps back from `last`, and the shortest is then bisected: the programs
 /// stay as short as the certificate.
@@ -1525,7 +1529,7 @@ fn free_window(
 
 /// The shortest end of the lasso in `set` (guards infeasible together, with
 /// a loop closure) that is infeasible from a free start after the run-in,
-/// shrunk by a deletion filter under the same test; `None` when there is
+/// cut down by `shrink` under the same test; `None` when there is
 /// none. Windows grow 1, 2, 4, … steps back from the horizon, then the
 /// shortest is bisected, as in [`free_window`]: the programs span the
 /// window, the loop and the run-in, not the whole horizon. The window must
