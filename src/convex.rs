@@ -1019,6 +1019,14 @@ fn infeasible_weights(
 /// taken to carry the ray, tried in turn until one's support is confirmed.
 const SUPPORT_THRESHOLDS: [f64; 2] = [1e-2, 1e-4];
 
+/// The largest of a Farkas ray's weights (one per guard of `set`, in its
+/// order), when there is one per guard and some guard carries weight; a
+/// failed solve's empty ray has none, and then no guard can be picked by it.
+fn largest_weight(set: &[usize], weights: &[f64]) -> Option<f64> {
+    let max = weights.iter().cloned().fold(0.0, f64::max);
+    (weights.len() == set.len() && max > 0.0).then_some(max)
+}
+
 /// The guards of `set` that carry Farkas weight (`weights` in `set`'s
 /// order), at the first of two thresholds whose support `still_infeasible`
 /// confirms; `set` itself when neither is smaller and confirmed. `keep`
@@ -1030,10 +1038,9 @@ fn farkas_support(
     keep: Option<usize>,
     mut still_infeasible: impl FnMut(&[usize]) -> bool,
 ) -> Vec<usize> {
-    let max = weights.iter().cloned().fold(0.0, f64::max);
-    if weights.len() != set.len() || max <= 0.0 {
+    let Some(max) = largest_weight(set, weights) else {
         return set.to_vec();
-    }
+    };
     for threshold in SUPPORT_THRESHOLDS {
         let support: Vec<usize> = set
             .iter()
@@ -1065,10 +1072,9 @@ fn ranked_support(
     keep: Option<usize>,
     mut still_infeasible: impl FnMut(&[usize]) -> bool,
 ) -> Vec<usize> {
-    let max = weights.iter().cloned().fold(0.0, f64::max);
-    if weights.len() != set.len() || max <= 0.0 {
+    let Some(max) = largest_weight(set, weights) else {
         return set.to_vec();
-    }
+    };
     let weight = |i: usize| {
         if Some(set[i]) == keep {
             f64::INFINITY
