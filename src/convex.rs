@@ -1127,9 +1127,10 @@ fn ranked_support(
 /// k = 2..10; at dwell 1, k = 2..5: 21421 → 18372; Table II at dwell 1:
 /// 12023 → 10629). In a team, the Farkas support and a deletion filter,
 /// so that the set is irreducible: a team's certificates are renamed for
-/// every like robot, and there the smallest pays for its programs (the
-/// ranked run in teams: fig1-team at dwell 6 over three robot orders
-/// 108.8 → 164.7 s, cross at dwell 4 18.0 → 23.5 s).
+/// every like robot, and there the smallest pays for its programs (in
+/// teams, over three robot orders, the ranked run alone took fig1-team at
+/// dwell 6 108.8 → 164.7 s and cross at dwell 4 18.0 → 23.5 s; the ranked
+/// run before the deletion filter 125.1 → 131.5 s and 17.7 → 21.4 s).
 fn shrink(
     world: &World,
     guards: &[Guard],
