@@ -23,6 +23,17 @@ fn in_cell(robot: usize, t: usize, cell: usize) -> Guard {
     Guard::InCell { robot, t, cell }
 }
 
+/// Robots a and b apart at step t along direction `dir`: +x, −x, +y, −y.
+fn separation(a: usize, b: usize, t: usize, dir: usize) -> Guard {
+    Guard::Separation {
+        a,
+        b,
+        t,
+        axis: dir / 2,
+        positive: dir.is_multiple_of(2),
+    }
+}
+
 #[test]
 fn the_cross_has_the_eight_symmetries_of_its_square() {
     // Seven besides the identity: the quarter turns and the four reflections.
@@ -89,13 +100,7 @@ fn pattern(n_cells: usize) -> impl Strategy<Value = Vec<Guard>> {
             if let Some((other, t, dir)) = pair {
                 guards.push(in_cell(1, 2, other[0]));
                 guards.push(in_cell(1, 3, other[1]));
-                guards.push(Guard::Separation {
-                    a: 0,
-                    b: 1,
-                    t,
-                    axis: dir / 2,
-                    positive: dir % 2 == 0,
-                });
+                guards.push(separation(0, 1, t, dir));
             }
             if let Some(k) = loop_start {
                 guards.push(Guard::LoopClosure { horizon: 3, k });
@@ -163,17 +168,7 @@ fn separations_turn_with_the_plane() {
     for a in 0..world.cells.len() {
         for &b in world.cells[a].neighbours.iter().filter(|&&b| b != a) {
             for dir in 0..4 {
-                let pattern = [
-                    in_cell(0, 2, a),
-                    in_cell(1, 2, b),
-                    Guard::Separation {
-                        a: 0,
-                        b: 1,
-                        t: 2,
-                        axis: dir / 2,
-                        positive: dir % 2 == 0,
-                    },
-                ];
+                let pattern = [in_cell(0, 2, a), in_cell(1, 2, b), separation(0, 1, 2, dir)];
                 let answer = convex::guards_infeasible(&world, &pattern, true, &mut stats);
                 if answer {
                     infeasible += 1;
@@ -283,13 +278,7 @@ fn a_pairs_lasso_end_is_blocked_for_every_like_pair() {
                 in_cell(0, 2, a),
                 in_cell(0, 3, b),
                 in_cell(1, 3, c),
-                Guard::Separation {
-                    a: 0,
-                    b: 1,
-                    t: 3,
-                    axis: dir / 2,
-                    positive: dir % 2 == 0,
-                },
+                separation(0, 1, 3, dir),
                 Guard::LoopClosure { horizon: 3, k: 3 },
             ]
         })
@@ -314,20 +303,13 @@ fn a_pairs_lasso_end_is_blocked_for_every_like_pair() {
 fn a_pattern_of_three_robots_is_learnt_for_every_like_triple() {
     let world = cross(4, 2);
     let mut stats = ConvexStats::default();
-    let separation = |a: usize, b: usize, dir: usize| Guard::Separation {
-        a,
-        b,
-        t: 1,
-        axis: dir / 2,
-        positive: dir.is_multiple_of(2),
-    };
     // Three robots each ahead of the next along x, in a cycle: infeasible
     // from any start (the gaps would add up to 3ε around a loop that sums to
     // zero), so a pattern at every shift.
     let certificate = vec![
-        separation(0, 1, 0),
-        separation(1, 2, 0),
-        separation(0, 2, 1),
+        separation(0, 1, 1, 0),
+        separation(1, 2, 1, 0),
+        separation(0, 2, 1, 1),
     ];
     let pattern = convex::shift_invariant_pattern(&world, &certificate, &mut stats)
         .expect("infeasible from a free start");
