@@ -1291,6 +1291,87 @@ fn shortest_window(
     Some((window(hi), weights))
 }
 
+/// The fraction of a Farkas ray's largest weight above which a guard is
+/// taken to mark where the ray lies in time, for the guess of a window's
+/// first step. Of 0.01 / 0.03 / 0.1 / 0.3, 0.1 took the fewest programs
+/// on Table I k = 4 / 5 at dwell 1 (3201 / 3156 / 3064 / 3044 and 11438 /
+/// 11316 / 11160 / 11179).
+const HEAVY_FRACTION: f64 = 0.1;
+
+/// The first step of the guards of `set` that carry at least
+/// [`HEAVY_FRACTION`] of the ray's largest weight (`weights` in `set`'s
+/// order); `None` without weights.
+fn first_heavy_step(guards: &[Guard], set: &[usize], weights: &[f64]) -> Option<usize> {
+    let max = largest_weight(set, weights)?;
+    set.iter()
+        .zip(weights)
+        .filter(|(_, &w)| w >= HEAVY_FRACTION * max)
+        .map(|(&g, _)| guards[g].time())
+        .min()
+}
+
+/// The least step n ≤ `hi` at which `infeasible(n)` holds, given that it
+/// holds at `hi` and, once it holds, at every later step (a prefix of the
+/// guards only grows). Earlier steps have usually been learnt already, so
+/// the cause is most often at the very end (a lasso that cannot close):
+/// one program of all but the last step settles that case instead of a
+/// whole bisection.
+fn least_infeasible_step(hi: usize, mut infeasible: impl FnMut(usize) -> bool) -> usize {
+    let (mut lo, mut hi) = (0usize, hi);
+    if hi > 0 {
+        if infeasible(hi - 1) {
+            hi -= 1;
+        } else {
+            lo = hi;
+        }
+    }
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if infeasible(mid) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    hi
+}
+
+/// The greatest start n ≤ `last` at which `infeasible(n)` holds (the
+/// window from n to `last`), given that it holds at 0 and, where it holds,
+/// at every earlier start (a window only grows). `guess` is tried first,
+/// then the start after it, which settles the answer when the guess is
+/// right; a bisection finds the rest.
+fn greatest_infeasible_start(
+    last: usize,
+    guess: Option<usize>,
+    mut infeasible: impl FnMut(usize) -> bool,
+) -> usize {
+    let (mut lo, mut hi) = (0usize, last);
+    if let Some(g) = guess.filter(|&g| g > lo && g <= hi) {
+        if infeasible(g) {
+            lo = g;
+            if lo < hi {
+                if infeasible(g + 1) {
+                    lo = g + 1;
+                } else {
+                    hi = g;
+                }
+            }
+        } else {
+            hi = g - 1;
+        }
+    }
+    while lo < hi {
+        let mid = (lo + hi).div_ceil(2);
+        if infeasible(mid) {
+            lo = mid;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    lo
+}
+
 /// The program of the guards in `set` (Farkas weights in its order) for
 /// `robots` over steps 0..=`horizon`, from the plan's start.
 fn solve_set(
@@ -1363,6 +1444,7 @@ pub fn certificate(
     guards: &[Guard],
     set: Vec<usize>,
     robots: Vec<usize>,
+    weights: Option<&[f64]>,
     stats: &mut ConvexStats,
 ) -> Option<Certificate> {
     let horizon_of = |set: &[usize]| set.iter().map(|&g| guards[g].time()).max().unwrap_or(0);
@@ -1375,28 +1457,28 @@ pub fn certificate(
             .filter(|&g| (from..=to).contains(&guards[g].time()))
             .collect()
     };
-    let (mut lo, mut hi) = (0usize, horizon_of(&set));
-    // Earlier steps have usually been learnt already, so the cause is most
-    // often at the very end (a lasso that cannot close): one program of all
-    // but the last step settles that case instead of a whole bisection.
-    if hi > 0 {
-        let p = within(&set, 0, hi - 1);
-        if p.is_empty() || !infeasible_on(world, guards, &p, &robots, hi - 1, stats) {
-            lo = hi;
-        } else {
-            hi -= 1;
+    // The Farkas weights of the shortest infeasible prefix, for the guess
+    // of the window's first step below.
+    let mut prefix_weights: Option<(usize, Vec<f64>)> = weights
+        .filter(|w| w.len() == set.len())
+        .map(|w| (horizon_of(&set), w.to_vec()));
+    let last = least_infeasible_step(horizon_of(&set), |n| {
+        let p = within(&set, 0, n);
+        if p.is_empty() {
+            return false;
         }
-    }
-    while lo < hi {
-        let mid = (lo + hi) / 2;
-        let p = within(&set, 0, mid);
-        if !p.is_empty() && infeasible_on(world, guards, &p, &robots, mid, stats) {
-            hi = mid;
-        } else {
-            lo = mid + 1;
+        match solve_set(world, guards, &p, &robots, n, stats) {
+            LpOutcome::Feasible(_) => false,
+            LpOutcome::Infeasible { weights } => {
+                prefix_weights = Some((n, weights));
+                true
+            }
+            LpOutcome::Failed(_) => true,
         }
-    }
-    let last = hi;
+    });
+    let prefix_weights = prefix_weights
+        .filter(|(n, _)| *n == last)
+        .map(|(_, weights)| weights);
     // A lasso's end that fails from a free start: found on short programs,
     // and it holds at every later horizon. Unlike the windows below this pays
     // at dwell 1 too (Table I k = 2 / 3 at dwell 1: 2.9 → 2.4 s, 5.6 → 5.1 s):
@@ -1423,27 +1505,31 @@ pub fn certificate(
     }
     // The window's own program is solved in the bisection when its start is
     // tested; its Farkas weights are kept for step 3 instead of solving it again.
-    let mut window_weights: Option<(Vec<usize>, Vec<f64>)> = None;
-    let (mut lo, mut hi) = (0usize, last); // window [lo, last] infeasible; try later starts
-    while lo < hi {
-        let mid = (lo + hi).div_ceil(2);
-        let p = within(&set, mid, last);
+    // The prefix ray's heavy guards start where the shortest window most
+    // often does: that start is tried first.
+    let prefix = within(&set, 0, last);
+    let guess = prefix_weights
+        .as_deref()
+        .and_then(|w| first_heavy_step(guards, &prefix, w));
+    let mut window_weights: Option<(Vec<usize>, Vec<f64>)> =
+        prefix_weights.map(|weights| (prefix, weights));
+    let lo = greatest_infeasible_start(last, guess, |from| {
+        let p = within(&set, from, last);
         if p.is_empty() {
-            hi = mid - 1;
-            continue;
+            return false;
         }
         match solve_set(world, guards, &p, &robots, last, stats) {
-            LpOutcome::Feasible(_) => hi = mid - 1,
+            LpOutcome::Feasible(_) => false,
             LpOutcome::Infeasible { weights } => {
                 // Only a program over exactly the window's steps is reusable.
                 if horizon_of(&p) == last {
                     window_weights = Some((p, weights));
                 }
-                lo = mid;
+                true
             }
-            LpOutcome::Failed(_) => lo = mid,
+            LpOutcome::Failed(_) => true,
         }
-    }
+    });
     let set = within(&set, lo, last);
     // 3. Farkas support of the window problem, confirmed by a re-solve.
     let reused = window_weights
@@ -1828,6 +1914,44 @@ mod tests {
             }
             let bound = 2 * (usize::BITS - n.leading_zeros()) as usize + 1;
             proptest::prop_assert!(programs <= bound, "{programs} programs for {n} guards");
+        }
+    }
+
+    proptest::proptest! {
+        /// The searches of a window's last and first step find the step
+        /// where a monotone test turns, whatever the guess (right, wrong,
+        /// out of range or none), in about log₂ n programs; a right guess
+        /// of the first step takes at most two.
+        #[test]
+        fn the_window_searches_find_the_turning_step(
+            hi in 0usize..60,
+            turn in 0usize..60,
+            // The guess's distance from the turning step: near it, it is
+            // right or off by a few, and so out of range at the ends.
+            offset in proptest::option::of(-3i64..=3),
+        ) {
+            let turn = turn.min(hi);
+            let guess = offset.map(|d| (turn as i64 + d).max(0) as usize);
+            let bound = 2 * (usize::BITS - hi.leading_zeros()) as usize + 3;
+            // Prefixes up to n: infeasible from `turn` on.
+            let mut programs = 0;
+            let last = least_infeasible_step(hi, |n| {
+                programs += 1;
+                n >= turn
+            });
+            proptest::prop_assert_eq!(last, turn);
+            proptest::prop_assert!(programs <= bound, "{programs} programs up to {hi}");
+            // Windows from n to `hi`: infeasible up to `turn`.
+            let mut programs = 0;
+            let first = greatest_infeasible_start(hi, guess, |n| {
+                programs += 1;
+                n <= turn
+            });
+            proptest::prop_assert_eq!(first, turn);
+            proptest::prop_assert!(programs <= bound, "{programs} programs up to {hi}");
+            if guess == Some(turn) && turn > 0 {
+                proptest::prop_assert!(programs <= 2, "{programs} programs for a right guess");
+            }
         }
     }
 

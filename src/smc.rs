@@ -326,8 +326,12 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                             feasible_alone.insert(key, traj.clone());
                             *solution = Some(traj);
                         }
-                        _ => {
-                            search.learn(l, &guard_lits, &guards, own, vec![i]);
+                        outcome => {
+                            let weights = match &outcome {
+                                LpOutcome::Infeasible { weights } => Some(weights.as_slice()),
+                                _ => None,
+                            };
+                            search.learn(l, &guard_lits, &guards, own, vec![i], weights);
                             blocked = true;
                         }
                     }
@@ -460,9 +464,18 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                                 )
                             })
                     });
-                    let (set, robots) =
-                        few.unwrap_or_else(|| ((0..guards.len()).collect(), all.clone()));
-                    search.learn(l, &guard_lits, &guards, set, robots);
+                    // The team's ray is for the whole proposal only.
+                    let (set, robots, weights) = match few {
+                        Some((set, robots)) => (set, robots, None),
+                        None => {
+                            let weights = match &outcome_team {
+                                LpOutcome::Infeasible { weights } => Some(weights.as_slice()),
+                                _ => None,
+                            };
+                            ((0..guards.len()).collect(), all.clone(), weights)
+                        }
+                    };
+                    search.learn(l, &guard_lits, &guards, set, robots, weights);
                 }
             }
         }
@@ -522,9 +535,6 @@ struct Search<'w, 'o> {
 }
 
 impl Search<'_, '_> {
-    /// Learns why the guards `set` (indices into `guards`), over `robots`, are
-    /// infeasible: a certificate, blocked at every time shift and for every
-    /// like robot when it does not depend on the start state.
     /// Blocks every earlier copy of a start-dependent certificate, when the
     /// robots it involves start at rest: a plan that met the copy `s` steps
     /// earlier would, by waiting `s` steps at the start, meet the
@@ -595,6 +605,10 @@ impl Search<'_, '_> {
         self.fraction_sum += size as f64 / proposal_len.max(1) as f64;
     }
 
+    /// Learns why the guards `set` (indices into `guards`), over `robots`, are
+    /// infeasible: a certificate, blocked at every time shift and for every
+    /// like robot when it does not depend on the start state. `weights`:
+    /// the Farkas ray of `set`'s program, in its order, when one was solved.
     fn learn(
         &mut self,
         l: usize,
@@ -602,10 +616,11 @@ impl Search<'_, '_> {
         guards: &[Guard],
         set: Vec<usize>,
         robots: Vec<usize>,
+        weights: Option<&[f64]>,
     ) {
         let world = self.world;
         let one_robot = robots.len() == 1;
-        let cert = convex::certificate(world, guards, set, robots, &mut self.convex);
+        let cert = convex::certificate(world, guards, set, robots, weights, &mut self.convex);
         let mut shift_invariant = false;
         let Some(cert) = cert else {
             // Numerical trouble: block the whole proposal, and stop claiming completeness.
