@@ -368,6 +368,31 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     continue;
                 }
             }
+            // One robot: all but the last step first. Most proposals fail
+            // before their last step, and then the whole proposal's
+            // program (the longest) is not needed: the certificate's
+            // search starts from this one. The same certificates with
+            // fewer programs: Table I at dwell 4 4051 → 3857, k = 5 at
+            // dwell 1 11157 → 10481, Table II at dwell 1 10164 → 9564.
+            if world.robots.len() == 1 && l > 1 {
+                let set: Vec<usize> = (0..guards.len())
+                    .filter(|&g| guards[g].time() < l)
+                    .collect();
+                let prefix: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+                let query = convex::Query {
+                    horizon: l - 1,
+                    robots: &all,
+                    guards: &prefix,
+                    objective: false,
+                    free_start: false,
+                };
+                if let LpOutcome::Infeasible { weights } =
+                    convex::solve(world, &query, &mut search.convex)
+                {
+                    search.learn(l, &guard_lits, &guards, set, all.clone(), Some(&weights));
+                    continue;
+                }
+            }
             let mut outcome_team = solve_team(world, l, &guards, &mut search.convex);
             // Repair before learning: where the team cannot keep the
             // directions asked for, the team's closest trajectory (the
