@@ -1,11 +1,13 @@
 //! Prints the search's per-horizon progress for a world file: where the
 //! iterations and certificates of a run are spent.
 //!
-//! `cargo run --release --example progress -- worlds/cross-2.toml [DWELL [TIMEOUT_S]]`
+//! `cargo run --release --example progress -- worlds/cross-2.toml [DWELL [TIMEOUT_S]] [--no-relax]`
 fn main() {
-    let mut args = std::env::args().skip(1);
+    let all: Vec<String> = std::env::args().skip(1).collect();
+    let no_relax = all.iter().any(|a| a == "--no-relax");
+    let mut args = all.into_iter().filter(|a| a != "--no-relax");
     let Some(path) = args.next() else {
-        eprintln!("usage: progress WORLD.toml [DWELL [TIMEOUT_S]]");
+        eprintln!("usage: progress WORLD.toml [DWELL [TIMEOUT_S]] [--no-relax]");
         std::process::exit(2);
     };
     let mut world = match smcplan::World::from_file(&path) {
@@ -26,6 +28,7 @@ fn main() {
             .next()
             .and_then(|s| s.parse().ok())
             .map(std::time::Duration::from_secs_f64),
+        no_relax,
         ..smcplan::PlanOptions::default()
     };
     match smcplan::plan(&world, &options) {

@@ -53,6 +53,11 @@ pub struct BenchArgs {
     /// 1 for the generated worlds except fig1-team, 6).
     #[arg(long, value_name = "D", value_parser = clap::value_parser!(u16).range(1..=50))]
     dwell: Option<u16>,
+    /// Solve a lone robot's every proposal with its cell at every step, instead
+    /// of first relaxing the steps the mission does not need to a convex hull of
+    /// the cell's neighbours (the default; it often finds shorter plans).
+    #[arg(long)]
+    no_relax: bool,
     /// Print the rows as JSON lines instead of a table (the summaries go to stderr).
     #[arg(long)]
     json: bool,
@@ -64,7 +69,7 @@ pub struct BenchArgs {
     list: bool,
     /// Time execution and log writing instead of planning: the shipped worlds
     /// (`worlds/*.toml`) and lanes-8 (eight robots), or the world files named.
-    #[arg(long, conflicts_with_all = ["table", "filter", "list", "csv", "dwell", "orders"])]
+    #[arg(long, conflicts_with_all = ["table", "filter", "list", "csv", "dwell", "orders", "no_relax"])]
     sim: bool,
 }
 
@@ -258,6 +263,7 @@ pub fn run(args: &BenchArgs) -> u8 {
     let options = PlanOptions {
         timeout: Some(Duration::from_secs_f64(args.timeout)),
         interrupt: Some(interrupt.clone()),
+        no_relax: args.no_relax,
         ..PlanOptions::default()
     };
 

@@ -39,6 +39,19 @@ pub enum Guard {
         /// Cell id.
         cell: usize,
     },
+    /// Robot `robot`'s position at step `t` lies in the hull of `cell`
+    /// ([`crate::world::CellHull`]): "in `cell`" relaxed at a step whose
+    /// cell the mission does not care about (see [`crate::relax`]). Its
+    /// literal is implied by each member's: every member's planning polygon
+    /// lies in the hull, so a certificate naming it is sound for them all.
+    InHull {
+        /// Robot index.
+        robot: usize,
+        /// Step.
+        t: usize,
+        /// Cell id (it has a hull).
+        cell: usize,
+    },
     /// Robot `robot` crosses from cell `from` at step t−1 to cell `to` at
     /// step t: the last sample of step t−1 and the first of step t both lie
     /// in the strip across the cells' shared edge (moved in by the margin),
@@ -80,7 +93,10 @@ impl Guard {
     /// The last step whose variables the guard's rows touch.
     pub fn time(&self) -> usize {
         match *self {
-            Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => t,
+            Guard::InCell { t, .. }
+            | Guard::InHull { t, .. }
+            | Guard::Separation { t, .. }
+            | Guard::Passage { t, .. } => t,
             Guard::LoopClosure { horizon, .. } => horizon,
         }
     }
@@ -89,9 +105,10 @@ impl Guard {
     pub fn shifted_back(&self, by: usize) -> Guard {
         let mut g = *self;
         match &mut g {
-            Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => {
-                *t -= by
-            }
+            Guard::InCell { t, .. }
+            | Guard::InHull { t, .. }
+            | Guard::Separation { t, .. }
+            | Guard::Passage { t, .. } => *t -= by,
             Guard::LoopClosure { .. } => {}
         }
         g
@@ -101,9 +118,10 @@ impl Guard {
     pub fn shifted_forward(&self, by: usize) -> Guard {
         let mut g = *self;
         match &mut g {
-            Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => {
-                *t += by
-            }
+            Guard::InCell { t, .. }
+            | Guard::InHull { t, .. }
+            | Guard::Separation { t, .. }
+            | Guard::Passage { t, .. } => *t += by,
             Guard::LoopClosure { .. } => {}
         }
         g
@@ -115,9 +133,10 @@ impl Guard {
         let move_by = |t: usize| usize::try_from(t as isize + by).ok();
         let mut g = *self;
         match &mut g {
-            Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => {
-                *t = move_by(*t)?
-            }
+            Guard::InCell { t, .. }
+            | Guard::InHull { t, .. }
+            | Guard::Separation { t, .. }
+            | Guard::Passage { t, .. } => *t = move_by(*t)?,
             Guard::LoopClosure { horizon, k } => {
                 *horizon = move_by(*horizon)?;
                 *k = move_by(*k).filter(|&k| k >= 1)?;
@@ -131,6 +150,11 @@ impl Guard {
     pub fn with_robots(&self, map: &[usize]) -> Guard {
         match *self {
             Guard::InCell { robot, t, cell } => Guard::InCell {
+                robot: map[robot],
+                t,
+                cell,
+            },
+            Guard::InHull { robot, t, cell } => Guard::InHull {
                 robot: map[robot],
                 t,
                 cell,
@@ -174,7 +198,9 @@ impl Guard {
     /// Whether the guard constrains robot `i`.
     pub fn involves(&self, i: usize) -> bool {
         match *self {
-            Guard::InCell { robot, .. } | Guard::Passage { robot, .. } => robot == i,
+            Guard::InCell { robot, .. }
+            | Guard::InHull { robot, .. }
+            | Guard::Passage { robot, .. } => robot == i,
             Guard::LoopClosure { .. } => true,
             Guard::Separation { a, b, .. } => a == i || b == i,
         }
@@ -657,6 +683,28 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
                     layout.pos(world, robot, s, 1),
                 );
                 for h in &world.cells[cell].inner {
+                    rows.le(
+                        vec![(px, h.normal[0]), (py, h.normal[1])],
+                        h.offset,
+                        Some(g),
+                    );
+                }
+            }
+        }
+        Guard::InHull { robot, t, cell } => {
+            if !included(robot) {
+                return;
+            }
+            let Some(hull) = &world.cells[cell].hull else {
+                // Only cells with a hull are relaxed (`crate::relax`).
+                return;
+            };
+            for s in layout.samples(t) {
+                let (px, py) = (
+                    layout.pos(world, robot, s, 0),
+                    layout.pos(world, robot, s, 1),
+                );
+                for h in &hull.inner {
                     rows.le(
                         vec![(px, h.normal[0]), (py, h.normal[1])],
                         h.offset,
@@ -1187,7 +1235,9 @@ pub fn farkas_robots(
             }
             match guards[g] {
                 Guard::Separation { a, b, .. } => carrying.extend([a, b]),
-                Guard::InCell { robot, .. } | Guard::Passage { robot, .. } => carrying.push(robot),
+                Guard::InCell { robot, .. }
+                | Guard::InHull { robot, .. }
+                | Guard::Passage { robot, .. } => carrying.push(robot),
                 // A loop closure holds every robot: it names none in particular.
                 Guard::LoopClosure { .. } => {}
             }

@@ -142,6 +142,10 @@ pub struct Encoding<'w> {
     passage: HashMap<(usize, usize, usize, usize), Lit>,
     /// Collision literals per (a, b, t): [x+, x−, y+, y−].
     separation: HashMap<(usize, usize, usize), [Lit; 4]>,
+    /// Hull literals per (robot, t, cell), in one-robot worlds: implied by
+    /// the robot being in any member of the cell's hull at t, so that a
+    /// certificate about the hull ([`Guard::InHull`]) blocks every member.
+    hull: HashMap<(usize, usize, usize), Lit>,
     /// Pairs of cells closer than ε (by id), including (j, j).
     close_cells: Vec<(usize, usize)>,
     /// The same pairs, for lookup.
@@ -214,6 +218,7 @@ impl<'w> Encoding<'w> {
             inner_boxes,
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
+            hull: HashMap::new(),
             patterns: vec![],
             loop_patterns: vec![],
             robot_class: robot_classes(world),
@@ -293,6 +298,18 @@ impl<'w> Encoding<'w> {
                         self.guard_of.insert(tau, guard);
                         self.passage.insert((i, t, j, k), tau);
                     }
+                }
+            }
+            if t > 0 && world.robots.len() == 1 {
+                for (j, cell) in world.cells.iter().enumerate() {
+                    let Some(hull) = &cell.hull else {
+                        continue;
+                    };
+                    let h = self.new_lit();
+                    for &m in &hull.members {
+                        self.clause(&[!lits[m], h]);
+                    }
+                    self.hull.insert((i, t, j), h);
                 }
             }
             self.pi[i].push(lits);
@@ -419,7 +436,9 @@ impl<'w> Encoding<'w> {
         let mut has_loop = false;
         for g in pattern {
             match *g {
-                Guard::InCell { robot, .. } | Guard::Passage { robot, .. } => involved.push(robot),
+                Guard::InCell { robot, .. }
+                | Guard::InHull { robot, .. }
+                | Guard::Passage { robot, .. } => involved.push(robot),
                 Guard::Separation { a, b, .. } => involved.extend([a, b]),
                 Guard::LoopClosure { .. } => has_loop = true,
             }
@@ -540,6 +559,11 @@ impl<'w> Encoding<'w> {
     pub fn guard_literal(&self, guard: &Guard) -> Option<Lit> {
         match *guard {
             Guard::InCell { robot, t, cell } => self.cell_literal(robot, t, cell),
+            Guard::InHull { robot, t, cell } => self
+                .hull
+                .get(&(robot, t, cell))
+                .copied()
+                .or_else(|| self.cell_literal(robot, t, cell)),
             Guard::Separation {
                 a,
                 b,

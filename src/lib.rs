@@ -6,8 +6,9 @@
 //! direct semantics) → [`encode`] (the Boolean part |\[P,L\]|_D and the guarded
 //! convex constraints |\[P,L\]|_C; with [`symmetry`], the world's symmetries
 //! under which it learns each pattern's images) → [`convex`] (clarabel programs and
-//! infeasibility certificates) → [`smc`] (the SAT/convex loop and the horizon
-//! search) → [`plan`](mod@plan) (the returned lasso and its independent
+//! infeasibility certificates; with [`relax`], a lone robot's proposal relaxed
+//! where ψ does not need its cells) → [`smc`] (the SAT/convex loop and the
+//! horizon search) → [`plan`](mod@plan) (the returned lasso and its independent
 //! re-check). Execution and judgement follow: [`sim`] (the plan executed in
 //! rigid-body physics, every physics step checked) →
 //! [`verdict`](mod@verdict) (ψ and the safety facts on the executed run) →
@@ -68,6 +69,7 @@ pub mod encode;
 pub mod log;
 pub mod ltl;
 pub mod plan;
+pub mod relax;
 pub mod render;
 pub mod report;
 pub mod sim;

@@ -93,6 +93,11 @@ struct PlanArgs {
     /// the SAT horizon then counts cell visits; X-free missions only.
     #[arg(long, value_name = "D")]
     dwell: Option<usize>,
+    /// Solve a lone robot's every proposal with its cell at every step, instead
+    /// of first relaxing the steps the mission does not need to a convex hull of
+    /// the cell's neighbours (the default; it often finds shorter plans).
+    #[arg(long)]
+    no_relax: bool,
 }
 
 fn main() -> ExitCode {
@@ -167,6 +172,7 @@ fn run_plan(args: &PlanArgs) -> u8 {
         timeout: args.timeout.map(Duration::from_secs_f64),
         max_horizon: args.max_horizon,
         interrupt: Some(interrupt),
+        no_relax: args.no_relax,
         ..PlanOptions::default()
     };
     let solved = match smcplan::plan(&world, &options) {

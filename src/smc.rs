@@ -52,6 +52,10 @@ pub struct PlanOptions {
     pub no_symmetry: bool,
     /// Keep every learnt certificate in [`Solved::learnt`] (for tests and audits).
     pub record_certificates: bool,
+    /// Solve every proposal of a lone robot with its cells at every step,
+    /// without relaxing those ψ does not need ([`crate::relax`]; for
+    /// measuring what that buys, and for tests).
+    pub no_relax: bool,
 }
 
 /// A certificate the search learnt: guards infeasible together.
@@ -103,6 +107,12 @@ pub struct Stats {
     /// Earlier copies of start-dependent certificates blocked without an LP
     /// (robots that start at rest could wait and meet the certificate).
     pub earlier_copies: usize,
+    /// Proposals of a lone robot solved first with the steps ψ does not
+    /// need relaxed to their cells' hulls ([`crate::relax`]).
+    pub relaxed_proposals: usize,
+    /// Of those, the ones whose relaxed program was feasible but whose
+    /// trajectory made no plan, so the proposal's own program was solved.
+    pub relaxed_refused: usize,
     /// Seconds in the SAT solver.
     pub sat_seconds: f64,
     /// Seconds in convex programs (proposals, certificates and cuts).
@@ -368,30 +378,14 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     continue;
                 }
             }
-            // One robot: all but the last step first. Most proposals fail
-            // before their last step, and then the whole proposal's
-            // program (the longest) is not needed: the certificate's
-            // search starts from this one. The same certificates with
-            // fewer programs: Table I at dwell 4 4051 → 3857, k = 5 at
-            // dwell 1 11157 → 10481, Table II at dwell 1 10164 → 9564.
-            if world.robots.len() == 1 && l > 1 {
-                let set: Vec<usize> = (0..guards.len())
-                    .filter(|&g| guards[g].time() < l)
-                    .collect();
-                let prefix: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-                let query = convex::Query {
-                    horizon: l - 1,
-                    robots: &all,
-                    guards: &prefix,
-                    objective: false,
-                    free_start: false,
-                };
-                if let LpOutcome::Infeasible { weights } =
-                    convex::solve(world, &query, &mut search.convex)
-                {
-                    search.learn(l, &guard_lits, &guards, set, all.clone(), Some(&weights));
+            if world.robots.len() == 1 {
+                let Some(plan) = search.plan_alone(l, &guard_lits)? else {
                     continue;
-                }
+                };
+                search.stats.real_variables = real_variables(world, l * world.planner.dwell);
+                outcome = Outcome::Sat(plan);
+                record_horizon(&mut search.stats, l, "plan found", start);
+                break 'horizons;
             }
             let mut outcome_team = solve_team(world, l, &guards, &mut search.convex);
             // Repair before learning: where the team cannot keep the
@@ -675,6 +669,106 @@ impl Search<'_, '_> {
             }
         }
         self.count_certificate(l, "convex", cert_guards, shift_invariant, guards.len());
+    }
+
+    /// A lone robot's proposal: the plan when its program is feasible,
+    /// `None` when a certificate was learnt. At dwell 1 the proposal
+    /// relaxed where ψ does not care is solved first ([`crate::relax`]);
+    /// its trajectory is the plan when its own cells make one, and
+    /// otherwise the proposal's own program decides.
+    fn plan_alone(
+        &mut self,
+        l: usize,
+        guard_lits: &[(varisat::Lit, Guard)],
+    ) -> Result<Option<Plan>, PlanError> {
+        let world = self.world;
+        let loop_start = guard_lits.iter().find_map(|&(_, g)| match g {
+            Guard::LoopClosure { k, .. } => Some(k),
+            _ => None,
+        });
+        let proposal = self.enc.cells_in_model(guard_lits, l);
+        let relaxed = (world.planner.dwell == 1 && !self.options.no_relax)
+            .then(|| crate::relax::relax(world, &self.enc, guard_lits, l))
+            .flatten();
+        if let Some(crate::relax::Relaxed {
+            guard_lits: relaxed_lits,
+            steps,
+        }) = relaxed
+        {
+            self.stats.relaxed_proposals += 1;
+            let Some(traj) = self.solve_alone(l, &relaxed_lits) else {
+                return Ok(None);
+            };
+            let robot = &world.robots[0];
+            let positions: Vec<[f64; 2]> =
+                traj.states[0].iter().map(|x| robot.position(x)).collect();
+            if let Some(cells) = crate::relax::plan_cells(world, &proposal[0], &steps, &positions) {
+                let plan = build_plan(world, loop_start, traj, vec![cells]);
+                if verify(world, &plan).is_ok() {
+                    return Ok(Some(plan));
+                }
+            }
+            self.stats.relaxed_refused += 1;
+        }
+        let Some(traj) = self.solve_alone(l, guard_lits) else {
+            return Ok(None);
+        };
+        let plan = build_plan(world, loop_start, traj, proposal);
+        if let Err(problems) = verify(world, &plan) {
+            return Err(PlanError::Internal(format!(
+                "the plan at horizon {l} failed the independent re-check: {}",
+                problems.join("; ")
+            )));
+        }
+        Ok(Some(plan))
+    }
+
+    /// A lone robot's program for `guard_lits`: the trajectory when
+    /// feasible, `None` when a certificate was learnt. All but the last
+    /// step first: most proposals fail before their last step, and then
+    /// the whole proposal's program (the longest) is not needed, the
+    /// certificate's search starting from this one. The same certificates
+    /// with fewer programs: Table I at dwell 4 4051 → 3857, k = 5 at dwell
+    /// 1 11157 → 10481, Table II at dwell 1 10164 → 9564.
+    fn solve_alone(
+        &mut self,
+        l: usize,
+        guard_lits: &[(varisat::Lit, Guard)],
+    ) -> Option<convex::Trajectory> {
+        let world = self.world;
+        let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
+        let robot = vec![0];
+        if l > 1 {
+            let set: Vec<usize> = (0..guards.len())
+                .filter(|&g| guards[g].time() < l)
+                .collect();
+            let prefix: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+            let query = convex::Query {
+                horizon: l - 1,
+                robots: &robot,
+                guards: &prefix,
+                objective: false,
+                free_start: false,
+            };
+            if let LpOutcome::Infeasible { weights } =
+                convex::solve(world, &query, &mut self.convex)
+            {
+                self.learn(l, guard_lits, &guards, set, robot, Some(&weights));
+                return None;
+            }
+        }
+        match solve_team(world, l, &guards, &mut self.convex) {
+            LpOutcome::Feasible(traj) => Some(traj),
+            outcome => {
+                let weights = match &outcome {
+                    LpOutcome::Infeasible { weights } => Some(weights.as_slice()),
+                    _ => None,
+                };
+                let set = (0..guards.len()).collect();
+                self.learn(l, guard_lits, &guards, set, robot, weights);
+                None
+            }
+        }
     }
 
     /// After a lasso's end fails as a loop pattern with loop start k, the

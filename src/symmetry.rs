@@ -15,6 +15,7 @@
 //! iterations than they saved (see the README, "After the symmetric images").
 
 use crate::convex::Guard;
+use crate::world::geometry::HalfPlane;
 use crate::world::World;
 
 /// One map of the plane `p ↦ R (p − c) + c`, with `R` a signed
@@ -40,6 +41,11 @@ impl Symmetry {
     pub fn apply(&self, guard: &Guard) -> Guard {
         match *guard {
             Guard::InCell { robot, t, cell } => Guard::InCell {
+                robot,
+                t,
+                cell: self.cells[cell],
+            },
+            Guard::InHull { robot, t, cell } => Guard::InHull {
                 robot,
                 t,
                 cell: self.cells[cell],
@@ -144,30 +150,20 @@ fn cell_map(world: &World, symmetry: &Symmetry, centre: [f64; 2]) -> Option<Vec<
             .iter()
             .map(|&p| symmetry.point(centre, p))
             .collect();
-        // n·p ≤ o maps onto (R n)·p' ≤ o − n·c + (R n)·c.
-        let halfplanes: Vec<([f64; 2], f64)> = cell
-            .inner
-            .iter()
-            .map(|h| {
-                let n = symmetry.direction(h.normal);
-                let o = h.offset - dot(h.normal, centre) + dot(n, centre);
-                (n, o)
-            })
-            .collect();
         let image = world.cells.iter().position(|other| {
             same_set(&vertices, &other.polygon.vertices, |a, b| {
                 close(a[0], b[0]) && close(a[1], b[1])
-            }) && same_set(
-                &halfplanes,
-                &other
-                    .inner
-                    .iter()
-                    .map(|h| (h.normal, h.offset))
-                    .collect::<Vec<_>>(),
-                |a, b| close(a.0[0], b.0[0]) && close(a.0[1], b.0[1]) && close(a.1, b.1),
-            )
+            }) && same_halfplanes(symmetry, centre, &cell.inner, &other.inner)
         })?;
         map.push(image);
+    }
+    // A relaxed guard's image must be the image cell's hull too.
+    for (cell, &image) in world.cells.iter().zip(&map) {
+        match (&cell.hull, &world.cells[image].hull) {
+            (None, None) => {}
+            (Some(a), Some(b)) if same_halfplanes(symmetry, centre, &a.inner, &b.inner) => {}
+            _ => return None,
+        }
     }
     let mut seen = vec![false; map.len()];
     for &m in &map {
@@ -176,6 +172,29 @@ fn cell_map(world: &World, symmetry: &Symmetry, centre: [f64; 2]) -> Option<Vec<
         }
     }
     Some(map)
+}
+
+/// Whether the half-planes `from` map onto `to`, as a set.
+fn same_halfplanes(
+    symmetry: &Symmetry,
+    centre: [f64; 2],
+    from: &[HalfPlane],
+    to: &[HalfPlane],
+) -> bool {
+    // n·p ≤ o maps onto (R n)·p' ≤ o − n·c + (R n)·c.
+    let mapped: Vec<([f64; 2], f64)> = from
+        .iter()
+        .map(|h| {
+            let n = symmetry.direction(h.normal);
+            let o = h.offset - dot(h.normal, centre) + dot(n, centre);
+            (n, o)
+        })
+        .collect();
+    same_set(
+        &mapped,
+        &to.iter().map(|h| (h.normal, h.offset)).collect::<Vec<_>>(),
+        |a, b| close(a.0[0], b.0[0]) && close(a.0[1], b.0[1]) && close(a.1, b.1),
+    )
 }
 
 /// Whether the robot's programs are the same under the map: positions at

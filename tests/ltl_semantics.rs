@@ -3,7 +3,10 @@
 //! checked against an independent brute-force oracle.
 
 use proptest::prelude::*;
-use smcplan::ltl::{holds_on_lasso, parse, AreaRef, Atom, Cmp, Formula, LtlError, Vocabulary};
+use smcplan::ltl::{
+    holds_for_every_completion, holds_on_lasso, parse, AreaRef, Atom, Cmp, Formula, LtlError,
+    Vocabulary,
+};
 
 // ---------------------------------------------------------------- helpers
 
@@ -905,5 +908,36 @@ proptest! {
         let expected = w.holds(&f);
         prop_assert_eq!(unrolled.holds(&f), expected);
         prop_assert_eq!(rotated.holds(&f), expected);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// What holds with some positions' atoms unknown holds on every word
+    /// that fills them in (here one drawn at random), and with none
+    /// unknown it is the plain semantics: the planner relaxes the cells of
+    /// the steps this says ψ does not need.
+    #[test]
+    fn what_holds_with_unknown_atoms_holds_for_every_completion(
+        f in arb_formula(),
+        w in arb_lasso(),
+        fill in prop::collection::vec(any::<[[bool; 4]; 2]>(), 6),
+        unknown in prop::collection::vec(any::<bool>(), 6),
+    ) {
+        let sure = holds_for_every_completion(&f, w.len, w.loop_start, &mut |t, a| {
+            (!unknown[t]).then(|| w.atom(t, a))
+        });
+        let mut completed = w.clone();
+        for t in 0..w.len {
+            if unknown[t] {
+                completed.inside[t] = fill[t];
+            }
+        }
+        if sure {
+            prop_assert!(completed.holds(&f), "{:?} on {:?} filled as {:?}", f, w, completed);
+        }
+        let plain = holds_for_every_completion(&f, w.len, w.loop_start, &mut |t, a| Some(w.atom(t, a)));
+        prop_assert_eq!(plain, w.holds(&f));
     }
 }

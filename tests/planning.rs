@@ -623,7 +623,10 @@ fn every_shipped_world_is_planned_here() {
 
 fn guard_time(g: &Guard) -> usize {
     match *g {
-        Guard::InCell { t, .. } | Guard::Separation { t, .. } | Guard::Passage { t, .. } => t,
+        Guard::InCell { t, .. }
+        | Guard::InHull { t, .. }
+        | Guard::Separation { t, .. }
+        | Guard::Passage { t, .. } => t,
         Guard::LoopClosure { horizon, .. } => horizon,
     }
 }
@@ -632,6 +635,11 @@ fn guard_time(g: &Guard) -> usize {
 fn moved(g: &Guard, from: usize, to: usize, map: &[usize]) -> Guard {
     match *g {
         Guard::InCell { robot, t, cell } => Guard::InCell {
+            robot: map[robot],
+            t: t - from + to,
+            cell,
+        },
+        Guard::InHull { robot, t, cell } => Guard::InHull {
             robot: map[robot],
             t: t - from + to,
             cell,
@@ -682,7 +690,9 @@ fn renamings(world: &World, guards: &[Guard]) -> Vec<Vec<usize>> {
     let mut involved: Vec<usize> = vec![];
     for g in guards {
         match *g {
-            Guard::InCell { robot, .. } | Guard::Passage { robot, .. } => involved.push(robot),
+            Guard::InCell { robot, .. }
+            | Guard::InHull { robot, .. }
+            | Guard::Passage { robot, .. } => involved.push(robot),
             Guard::Separation { a, b, .. } => involved.extend([a, b]),
             Guard::LoopClosure { .. } => {}
         }
@@ -800,6 +810,11 @@ fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
                             t: t + shift,
                             cell,
                         },
+                        Guard::InHull { robot, t, cell } => Guard::InHull {
+                            robot,
+                            t: t + shift,
+                            cell,
+                        },
                         Guard::Passage { robot, t, from, to } => Guard::Passage {
                             robot,
                             t: t + shift,
@@ -898,6 +913,50 @@ fn certificates_are_sound_fig1_reach_avoid() {
         longer += 1;
     }
     assert!(longer > 0, "no lasso's end was learnt with longer loops");
+}
+
+/// A lone robot's proposals are relaxed where ψ does not need their cells
+/// (`smcplan::relax`). The relaxed search is used; its plan passes the
+/// re-check; and it is never longer than the plan of whole cell plans,
+/// which no relaxed certificate can block (each is a relaxation of the
+/// proposal's program). Its certificates, hulls among their guards, are
+/// checked like the others in `certificates_are_sound_fig1_reach_avoid`.
+#[test]
+fn relaxed_plans_are_no_longer_than_cell_plans() {
+    for file in [
+        "fig1-reach-avoid.toml",
+        "fig1-visit-1.toml",
+        "fig1-visit-2.toml",
+    ] {
+        let world = load(file);
+        let relaxed = smcplan::plan(&world, &PlanOptions::default()).expect(file);
+        let plain = PlanOptions {
+            no_relax: true,
+            ..Default::default()
+        };
+        let plain = smcplan::plan(&world, &plain).expect(file);
+        let (Outcome::Sat(a), Outcome::Sat(b)) = (&relaxed.outcome, &plain.outcome) else {
+            panic!("{file}: {:?} / {:?}", relaxed.outcome, plain.outcome);
+        };
+        assert!(
+            relaxed.stats.relaxed_proposals > 0,
+            "{file}: nothing relaxed"
+        );
+        assert_eq!(plain.stats.relaxed_proposals, 0, "{file}");
+        assert!(
+            a.horizon <= b.horizon,
+            "{file}: relaxed plan of {} samples, cell plan of {}",
+            a.horizon,
+            b.horizon
+        );
+        if let Err(problems) = smcplan::plan::verify(&world, a) {
+            panic!("{file}: {problems:?}");
+        }
+        eprintln!(
+            "{file}: relaxed L = {} ({} iterations), cells L = {} ({} iterations)",
+            a.horizon, relaxed.stats.iterations, b.horizon, plain.stats.iterations
+        );
+    }
 }
 
 /// At dwell 4 with 3 integrators per axis, one robot's certificates are

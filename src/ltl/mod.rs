@@ -10,7 +10,7 @@ pub mod parse;
 pub mod semantics;
 
 pub use parse::{parse, LtlError, Vocabulary};
-pub use semantics::holds_on_lasso;
+pub use semantics::{holds_for_every_completion, holds_on_lasso};
 
 /// What an atom speaks about: a labelled region or an obstacle (index into the
 /// world's lists). Obstacle atoms are always false: obstacles are outside the

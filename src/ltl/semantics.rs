@@ -98,6 +98,26 @@ pub fn holds_on_lasso(
     loop_start: Option<usize>,
     atom: &mut dyn FnMut(usize, &Atom) -> bool,
 ) -> bool {
+    holds_for_every_completion(formula, len, loop_start, &mut |t, a| Some(atom(t, a)))
+}
+
+/// Whether `formula` holds on every word that agrees with `atom` where it
+/// is `Some` and takes any truth value where it is `None` (unknown), as
+/// [`holds_on_lasso`] otherwise. Decided conservatively by evaluating with
+/// every unknown atom occurrence false in its polarity: the negation normal
+/// form is monotone in its literals, so what holds so holds for every
+/// completion. The planner uses it to find the steps whose cells the
+/// mission does not care about (see `crate::relax`).
+///
+/// # Panics
+///
+/// If `len == 0` or `loop_start` is not below `len`.
+pub fn holds_for_every_completion(
+    formula: &Formula,
+    len: usize,
+    loop_start: Option<usize>,
+    atom: &mut dyn FnMut(usize, &Atom) -> Option<bool>,
+) -> bool {
     assert!(len >= 1, "holds_on_lasso: a word has at least one position");
     if let Some(k) = loop_start {
         assert!(
@@ -116,7 +136,7 @@ pub fn holds_on_lasso(
 struct Word<'a> {
     len: usize,
     loop_start: Option<usize>,
-    atom: &'a mut dyn FnMut(usize, &Atom) -> bool,
+    atom: &'a mut dyn FnMut(usize, &Atom) -> Option<bool>,
 }
 
 impl Word<'_> {
@@ -125,7 +145,9 @@ impl Word<'_> {
         let len = self.len;
         match f {
             Nnf::Const(value) => vec![*value; len],
-            Nnf::Atom(a, positive) => (0..len).map(|t| (self.atom)(t, a) == *positive).collect(),
+            Nnf::Atom(a, positive) => (0..len)
+                .map(|t| (self.atom)(t, a).is_some_and(|v| v == *positive))
+                .collect(),
             Nnf::And(a, b) => {
                 let a = self.eval(a);
                 let b = self.eval(b);

@@ -19,7 +19,7 @@
 //! rectangular decomposition.
 
 use super::geometry::{HalfPlane, Polygon, SLIVER_AREA};
-use super::Cell;
+use super::{Cell, CellHull};
 
 /// Shared boundaries shorter than this (m) do not make cells adjacent.
 pub const MIN_SHARED_EDGE: f64 = 1e-9;
@@ -88,7 +88,7 @@ pub fn decompose(
     for list in &mut neighbours {
         list.sort_unstable();
     }
-    (0..n)
+    let mut result: Vec<Cell> = (0..n)
         .map(|i| {
             let (polygon, labels) = &cells[i];
             let inner = inner_halfplanes(i, &cells, &neighbours[i], margin);
@@ -98,9 +98,67 @@ pub fn decompose(
                 labels: labels.clone(),
                 neighbours: neighbours[i].clone(),
                 inner,
+                hull: None,
             }
         })
-        .collect()
+        .collect();
+    let hulls: Vec<Option<CellHull>> = (0..n)
+        .map(|i| cell_hull(i, &result, obstacles, margin))
+        .collect();
+    for (cell, hull) in result.iter_mut().zip(hulls) {
+        cell.hull = hull;
+    }
+    result
+}
+
+/// The cell's [`CellHull`]: start from the cell and its neighbours, take
+/// the convex hull of their planning polygons, add every cell it overlaps,
+/// and repeat until no cell is added; keep it when the members cover it
+/// (so it lies in free space) and it keeps the margin from every obstacle
+/// (a hull can cut closer to an obstacle's corner than its members do).
+fn cell_hull(i: usize, cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Option<CellHull> {
+    let planning: Vec<Option<Polygon>> = cells
+        .iter()
+        .map(|c| c.inner.iter().try_fold(c.polygon.clone(), |p, h| p.clip(h)))
+        .collect();
+    let mut members: Vec<usize> = cells[i].neighbours.clone();
+    if members.len() < 2 {
+        return None;
+    }
+    let hull = loop {
+        let mut points = vec![];
+        for &j in &members {
+            points.extend_from_slice(&planning[j].as_ref()?.vertices);
+        }
+        let hull = Polygon::convex_hull(&points)?;
+        let added: Vec<usize> = (0..cells.len())
+            .filter(|j| !members.contains(j))
+            .filter(|&j| cells[j].polygon.overlap_area(&hull) > SLIVER_AREA.max(1e-9 * hull.area()))
+            .collect();
+        if added.is_empty() {
+            break hull;
+        }
+        members.extend(added);
+        members.sort_unstable();
+    };
+    let covered: f64 = members
+        .iter()
+        .map(|&j| cells[j].polygon.overlap_area(&hull))
+        .sum();
+    if covered < hull.area() * (1.0 - 1e-9) {
+        return None;
+    }
+    // The ∞-norm distance is at most the Euclidean one, so this is safe.
+    if obstacles
+        .iter()
+        .any(|o| hull.distance_inf(o) < margin * (1.0 - 1e-9))
+    {
+        return None;
+    }
+    Some(CellHull {
+        members,
+        inner: hull.halfplanes(),
+    })
 }
 
 /// The indices of the regions containing `cell` (tested at its centroid,
@@ -275,5 +333,49 @@ mod tests {
         let area: f64 = cells.iter().map(|c| c.polygon.area()).sum();
         assert!((area - 3.5).abs() < 1e-12, "{area}");
         assert!(cells.len() <= 3, "{cells:?}");
+    }
+    /// Fig. 1's layout: the goal's neighbours fill the box right of o2 and
+    /// above o3, so the goal's hull is that box less the margin; the cell
+    /// above o1 has no hull (its neighbours' hull would cut o1).
+    #[test]
+    fn hulls_of_the_fig1_layout() {
+        let ws = [0.0, 6.0, 0.0, 3.0];
+        let obstacles = [
+            Polygon::from_box([1.0, 2.0, 0.0, 2.4]),
+            Polygon::from_box([3.0, 4.0, 0.6, 3.0]),
+            Polygon::from_box([4.8, 6.0, 0.0, 1.2]),
+        ];
+        let regions = [
+            Polygon::from_box([0.0, 1.0, 2.0, 3.0]),
+            Polygon::from_box([2.0, 3.0, 0.0, 1.0]),
+            Polygon::from_box([4.0, 5.0, 2.0, 3.0]),
+            Polygon::from_box([5.0, 6.0, 1.5, 2.5]),
+        ];
+        let m = 0.05;
+        let cells = decompose(ws, &obstacles, &regions, m);
+        let goal = cells.iter().position(|c| c.labels == vec![3]).unwrap();
+        let hull = cells[goal].hull.as_ref().expect("the goal has a hull");
+        let p = hull
+            .inner
+            .iter()
+            .try_fold(Polygon::from_box(ws), |p, h| p.clip(h))
+            .unwrap();
+        let b = p.bbox();
+        for (got, want) in b.iter().zip([4.0 + m, 6.0 - m, 1.2 + m, 3.0 - m]) {
+            assert!((got - want).abs() < 1e-9, "{b:?}");
+        }
+        assert!((p.area() - (2.0 - 2.0 * m) * (1.8 - 2.0 * m)).abs() < 1e-9);
+        for c in &cells {
+            if let Some(h) = &c.hull {
+                for n in &c.neighbours {
+                    assert!(h.members.contains(n));
+                }
+            }
+        }
+        let above_o1 = cells
+            .iter()
+            .position(|c| c.polygon.bbox() == [1.0, 2.0, 2.4, 3.0])
+            .unwrap();
+        assert!(cells[above_o1].hull.is_none());
     }
 }

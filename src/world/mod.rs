@@ -98,6 +98,26 @@ pub struct Cell {
     /// obstacle, the workspace edge or a cell with other labels, so that a
     /// planned position keeps δ of clearance and labels unambiguously.
     pub inner: Vec<HalfPlane>,
+    /// A convex piece of free space around the cell, or `None` where its
+    /// neighbours do not lie in one (see [`CellHull`]).
+    pub hull: Option<CellHull>,
+}
+
+/// The convex hull of the planning polygons of a cell and its neighbours
+/// (grown by the cells it overlaps until it covers only its members), when
+/// that hull lies in those cells and keeps the margin from every obstacle.
+/// Where the mission does not care which cell a lone robot is in at a step,
+/// the planner relaxes "in this cell" to "in its hull" (`crate::relax`):
+/// every member's planning polygon lies in the hull, so a program
+/// infeasible with the hull is infeasible with any member, and one
+/// proposal's program answers for the timings of its neighbours too.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellHull {
+    /// Ids of the cells the hull covers, sorted; the cell and its
+    /// neighbours among them.
+    pub members: Vec<usize>,
+    /// The hull's half-planes: the planning constraint "in the hull".
+    pub inner: Vec<HalfPlane>,
 }
 
 /// Knobs of the planner, with defaults that work on the shipped worlds.

@@ -1,0 +1,195 @@
+//! A lone robot's proposal relaxed where its mission does not care.
+//!
+//! A region plan fixes the robot's cell at every step, but ψ often depends
+//! on a few of them: in reach-avoid only on the step that reaches the goal
+//! (the obstacles lie outside the cell graph), and in a visit mission on
+//! one step per region. The SAT solver still proposes one cell per step,
+//! and at dwell 1 most of its proposals differ from the last only in where
+//! the robot waits or wanders, each refuted by its own program.
+//!
+//! [`relax`] finds, from the last step back, the steps at which ψ holds
+//! whatever the robot's cell among the hull's members
+//! ([`crate::world::CellHull`], a convex piece of free space around the
+//! proposed cell), by the direct semantics with those atoms unknown
+//! ([`crate::ltl::holds_for_every_completion`]), and relaxes "in the
+//! cell" to "in its hull" there ([`Guard::InHull`]), dropping the
+//! passages into and out of those steps. Every member's planning polygon
+//! lies in the hull, so the relaxed program is a relaxation of the
+//! proposal's: infeasible, its certificate is sound for the proposal, and
+//! for every proposal with the robot in any of the hull's members at those
+//! steps (the hull's literal, implied by each member's). Feasible, its
+//! trajectory's own cells, read from its positions, make the plan
+//! ([`plan_cells`]) when they are adjacent step to step and the motion
+//! between two samples stays inside one hull or cell; otherwise the
+//! proposal's own program decides.
+
+use crate::convex::Guard;
+use crate::encode::Encoding;
+use crate::ltl::{holds_for_every_completion, AreaRef, Atom};
+use crate::world::World;
+use varisat::Lit;
+
+/// A lone robot's proposal with the steps ψ does not need relaxed.
+pub struct Relaxed {
+    /// The proposal's guards, with the cells of the relaxed steps made
+    /// hulls and the passages into and out of them dropped.
+    pub guard_lits: Vec<(Lit, Guard)>,
+    /// `steps[t]`: whether step t was relaxed (t = 0..=L).
+    pub steps: Vec<bool>,
+}
+
+/// The proposal `guard_lits` of a one-robot world at horizon `horizon`
+/// (dwell 1) with every step ψ does not need relaxed; `None` when no step
+/// can be.
+pub fn relax(
+    world: &World,
+    enc: &Encoding,
+    guard_lits: &[(Lit, Guard)],
+    horizon: usize,
+) -> Option<Relaxed> {
+    let cells = proposal_cells(world, guard_lits, horizon)?;
+    let loop_start = guard_lits.iter().find_map(|&(_, g)| match g {
+        Guard::LoopClosure { k, .. } => Some(k),
+        _ => None,
+    })?;
+    // Step 0 is the start state and step 1 is entered from it, which need
+    // not lie in any planning polygon: neither is relaxed.
+    let mut relaxed = vec![false; horizon + 1];
+    let mut any = false;
+    for t in (2..=horizon).rev() {
+        if world.cells[cells[t]].hull.is_none() {
+            continue;
+        }
+        relaxed[t] = true;
+        let holds = holds_for_every_completion(
+            &world.formula,
+            horizon + 1,
+            Some(loop_start),
+            &mut |s, atom| atom_value(world, cells[s], relaxed[s], atom),
+        );
+        relaxed[t] = holds;
+        any |= holds;
+    }
+    if !any {
+        return None;
+    }
+    let lits = guard_lits
+        .iter()
+        .filter_map(|&(lit, g)| match g {
+            Guard::InCell { robot, t, cell } if relaxed[t] => {
+                let hull = Guard::InHull { robot, t, cell };
+                Some((enc.guard_literal(&hull).unwrap_or(lit), hull))
+            }
+            Guard::Passage { t, .. } if relaxed[t] || relaxed[t - 1] => None,
+            _ => Some((lit, g)),
+        })
+        .collect();
+    Some(Relaxed {
+        guard_lits: lits,
+        steps: relaxed,
+    })
+}
+
+/// The proposal's cell at every step `0..=horizon` (the start cell at 0),
+/// `None` if a step has none.
+fn proposal_cells(
+    world: &World,
+    guard_lits: &[(Lit, Guard)],
+    horizon: usize,
+) -> Option<Vec<usize>> {
+    let mut cells = vec![usize::MAX; horizon + 1];
+    cells[0] = world.start_cell(0);
+    for &(_, g) in guard_lits {
+        if let Guard::InCell { t, cell, .. } = g {
+            cells[t] = cell;
+        }
+    }
+    (!cells.contains(&usize::MAX)).then_some(cells)
+}
+
+/// The atom's truth with the robot in `cell`, or, where `relaxed`,
+/// anywhere in the cell's hull: known where all members agree.
+fn atom_value(world: &World, cell: usize, relaxed: bool, atom: &Atom) -> Option<bool> {
+    let value = |c: usize| match atom {
+        Atom::In { area, .. } => in_area(world, c, *area),
+        Atom::Count {
+            robots,
+            area,
+            cmp,
+            bound,
+        } => cmp.holds(
+            usize::from(robots.contains(&0) && in_area(world, c, *area)),
+            *bound,
+        ),
+    };
+    let hull = world.cells[cell].hull.as_ref().filter(|_| relaxed);
+    let Some(hull) = hull else {
+        return Some(value(cell));
+    };
+    let first = value(hull.members[0]);
+    hull.members
+        .iter()
+        .all(|&c| value(c) == first)
+        .then_some(first)
+}
+
+/// Whether a robot in `cell` is in `area` (never in an obstacle: they lie
+/// outside the cell graph).
+fn in_area(world: &World, cell: usize, area: AreaRef) -> bool {
+    match area {
+        AreaRef::Region(r) => world.cells[cell].labels.contains(&r),
+        AreaRef::Obstacle(_) => false,
+    }
+}
+
+/// How far outside a cell or hull a solved position may be and still count
+/// as inside (the programs are solved to about 1e-8; the plan's re-check
+/// allows 1e-6).
+const INSIDE: f64 = 1e-7;
+
+/// The cells of a relaxed program's trajectory, `positions[t]` at step t:
+/// the proposal's cell `proposal[t]` where the step was kept, and where it
+/// was relaxed a member of its hull holding the position, adjacent to the
+/// cell before; `None` when some relaxed step has none, or when two
+/// consecutive relaxed samples do not lie in one hull or one cell (the
+/// motion between them could leave the free space).
+pub fn plan_cells(
+    world: &World,
+    proposal: &[usize],
+    relaxed: &[bool],
+    positions: &[[f64; 2]],
+) -> Option<Vec<usize>> {
+    let mut cells: Vec<usize> = Vec::with_capacity(proposal.len());
+    for (t, &p) in positions.iter().enumerate() {
+        let cell = if relaxed[t] {
+            let hull = world.cells[proposal[t]].hull.as_ref()?;
+            let before = cells.last().copied();
+            *hull.members.iter().find(|&&c| {
+                world.cells[c].polygon.contains(p, INSIDE)
+                    && before.is_none_or(|b| world.cells[b].neighbours.contains(&c))
+            })?
+        } else {
+            proposal[t]
+        };
+        if let Some(&before) = cells.last() {
+            if !world.cells[before].neighbours.contains(&cell) {
+                return None;
+            }
+            if relaxed[t] && relaxed[t - 1] && before != cell {
+                let q = positions[t - 1];
+                let in_hull = |c: usize| {
+                    world.cells[c].hull.as_ref().is_some_and(|h| {
+                        h.inner
+                            .iter()
+                            .all(|h| h.contains(p, INSIDE) && h.contains(q, INSIDE))
+                    })
+                };
+                if !in_hull(proposal[t - 1]) && !in_hull(proposal[t]) {
+                    return None;
+                }
+            }
+        }
+        cells.push(cell);
+    }
+    Some(cells)
+}
