@@ -193,3 +193,144 @@ pub fn plan_cells(
     }
     Some(cells)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Fig. 1's reach-avoid world, and the id of the cell holding `p`.
+    fn fig1() -> World {
+        // The shipped world file: its geometry is the paper's.
+        World::from_file("worlds/fig1-reach-avoid.toml").expect("the shipped world loads")
+    }
+
+    fn cell_at(world: &World, p: [f64; 2]) -> usize {
+        world
+            .cells
+            .iter()
+            .position(|c| c.polygon.interior_contains(p, 0.0))
+            .expect("a free point")
+    }
+
+    /// The route below o1 and o2 to the goal, by points in its cells, the
+    /// robot held in the goal from `GOAL_STEP` on: `(cells, guard_lits)`.
+    const GOAL_STEP: usize = 13;
+    fn route(world: &World, enc: &mut Encoding) -> (Vec<usize>, Vec<(Lit, Guard)>) {
+        let points = [
+            [0.5, 0.5],
+            [0.5, 0.5],
+            [0.5, 1.5],
+            [0.5, 2.5],
+            [0.5, 2.5],
+            [1.5, 2.7],
+            [2.5, 2.0],
+            [2.5, 1.5],
+            [2.5, 0.5],
+            [3.5, 0.3],
+            [4.5, 0.3],
+            [4.5, 0.9],
+            [4.5, 1.3],
+            [5.5, 2.0],
+            [5.5, 2.0],
+            [5.5, 2.0],
+        ];
+        let cells: Vec<usize> = points.iter().map(|&p| cell_at(world, p)).collect();
+        let l = cells.len() - 1;
+        enc.add_horizon(l);
+        let mut lits = vec![];
+        for t in 1..=l {
+            let cell = Guard::InCell {
+                robot: 0,
+                t,
+                cell: cells[t],
+            };
+            lits.push((
+                enc.guard_literal(&cell).expect("a step of the horizon"),
+                cell,
+            ));
+            if cells[t] != cells[t - 1] {
+                let passage = Guard::Passage {
+                    robot: 0,
+                    t,
+                    from: cells[t - 1],
+                    to: cells[t],
+                };
+                lits.push((
+                    enc.guard_literal(&passage).expect("adjacent cells"),
+                    passage,
+                ));
+            }
+        }
+        let closure = Guard::LoopClosure { horizon: l, k: l };
+        lits.push((
+            enc.guard_literal(&closure).expect("a loop literal"),
+            closure,
+        ));
+        (cells, lits)
+    }
+
+    /// In reach-avoid, every step with a hull is relaxed but the one that
+    /// reaches the goal (and steps 0 and 1); the passages into and out of
+    /// relaxed steps are dropped, and a relaxed step's literal is its
+    /// hull's, not its cell's.
+    #[test]
+    fn reach_avoid_keeps_only_the_step_reaching_the_goal() {
+        let world = fig1();
+        let mut enc = Encoding::new(&world);
+        let (cells, lits) = route(&world, &mut enc);
+        let relaxed = relax(&world, &enc, &lits, cells.len() - 1).expect("steps to relax");
+        let want: Vec<bool> = (0..cells.len())
+            .map(|t| t >= 2 && t != GOAL_STEP && world.cells[cells[t]].hull.is_some())
+            .collect();
+        assert_eq!(relaxed.steps, want);
+        assert!(
+            want[GOAL_STEP + 1] && want[2],
+            "the goal's and the start's cells have hulls"
+        );
+        for &(lit, g) in &relaxed.guard_lits {
+            match g {
+                Guard::InCell { t, .. } => assert!(!want[t], "step {t} kept"),
+                Guard::InHull { t, cell, .. } => {
+                    assert!(want[t]);
+                    assert_ne!(Some(lit), enc.cell_literal(0, t, cell));
+                }
+                Guard::Passage { t, .. } => assert!(!want[t] && !want[t - 1]),
+                Guard::LoopClosure { .. } => {}
+                Guard::Separation { .. } => panic!("one robot"),
+            }
+        }
+    }
+
+    /// The cells of a relaxed trajectory are read from its positions; a
+    /// relaxed sample in a cell not adjacent to the one before is refused.
+    #[test]
+    fn plan_cells_follow_the_positions_and_refuse_jumps() {
+        let world = fig1();
+        let mut enc = Encoding::new(&world);
+        let (cells, lits) = route(&world, &mut enc);
+        let relaxed = relax(&world, &enc, &lits, cells.len() - 1).expect("steps to relax");
+        let centre = |c: usize| world.cells[c].polygon.centroid();
+        let mut positions: Vec<[f64; 2]> = cells.iter().map(|&c| centre(c)).collect();
+        assert_eq!(
+            plan_cells(&world, &cells, &relaxed.steps, &positions),
+            Some(cells.clone())
+        );
+        // Below the goal, then above p3's left half: the two cells share
+        // no edge, though both lie in the goal's hull.
+        let below = cell_at(&world, [5.0, 1.3]);
+        let above = cell_at(&world, [4.5, 2.5]);
+        assert!(!world.cells[below].neighbours.contains(&above));
+        let last = cells.len() - 1;
+        positions[last - 1] = centre(below);
+        let mut moved = cells.clone();
+        moved[last - 1] = below;
+        positions[last] = centre(above);
+        assert_eq!(plan_cells(&world, &cells, &relaxed.steps, &positions), None);
+        positions[last] = centre(cells[last]);
+        moved[last] = cells[last];
+        assert_eq!(
+            plan_cells(&world, &cells, &relaxed.steps, &positions),
+            Some(moved)
+        );
+    }
+}
