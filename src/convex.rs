@@ -39,18 +39,19 @@ pub enum Guard {
         /// Cell id.
         cell: usize,
     },
-    /// Robot `robot`'s position at step `t` lies in the hull of `cell`
-    /// ([`crate::world::CellHull`]): "in `cell`" relaxed at a step whose
-    /// cell the mission does not care about (see [`crate::relax`]). Its
-    /// literal is implied by each member's: every member's planning polygon
-    /// lies in the hull, so a certificate naming it is sound for them all.
+    /// Robot `robot`'s position at step `t` lies in hull `hull`
+    /// ([`crate::world::World::hulls`]): "in a cell" relaxed at a step
+    /// whose cell the mission does not care about (see [`crate::relax`]).
+    /// Its literal is implied by each member's: every member's planning
+    /// polygon lies in the hull, so a certificate naming it is sound for
+    /// them all.
     InHull {
         /// Robot index.
         robot: usize,
         /// Step.
         t: usize,
-        /// Cell id (it has a hull).
-        cell: usize,
+        /// Index into [`crate::world::World::hulls`].
+        hull: usize,
     },
     /// Robot `robot` crosses from cell `from` at step t−1 to cell `to` at
     /// step t: the last sample of step t−1 and the first of step t both lie
@@ -154,10 +155,10 @@ impl Guard {
                 t,
                 cell,
             },
-            Guard::InHull { robot, t, cell } => Guard::InHull {
+            Guard::InHull { robot, t, hull } => Guard::InHull {
                 robot: map[robot],
                 t,
-                cell,
+                hull,
             },
             Guard::Passage { robot, t, from, to } => Guard::Passage {
                 robot: map[robot],
@@ -691,14 +692,11 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
                 }
             }
         }
-        Guard::InHull { robot, t, cell } => {
+        Guard::InHull { robot, t, hull } => {
             if !included(robot) {
                 return;
             }
-            let Some(hull) = &world.cells[cell].hull else {
-                // Only cells with a hull are relaxed (`crate::relax`).
-                return;
-            };
+            let hull = &world.hulls[hull];
             for s in layout.samples(t) {
                 let (px, py) = (
                     layout.pos(world, robot, s, 0),

@@ -142,8 +142,8 @@ pub struct Encoding<'w> {
     passage: HashMap<(usize, usize, usize, usize), Lit>,
     /// Collision literals per (a, b, t): [x+, x−, y+, y−].
     separation: HashMap<(usize, usize, usize), [Lit; 4]>,
-    /// Hull literals per (robot, t, cell), in one-robot worlds: implied by
-    /// the robot being in any member of the cell's hull at t, so that a
+    /// Hull literals per (robot, t, hull), in one-robot worlds: implied by
+    /// the robot being in any member of the hull at t, so that a
     /// certificate about the hull ([`Guard::InHull`]) blocks every member.
     hull: HashMap<(usize, usize, usize), Lit>,
     /// Pairs of cells closer than ε (by id), including (j, j).
@@ -301,15 +301,12 @@ impl<'w> Encoding<'w> {
                 }
             }
             if t > 0 && world.robots.len() == 1 {
-                for (j, cell) in world.cells.iter().enumerate() {
-                    let Some(hull) = &cell.hull else {
-                        continue;
-                    };
+                for (k, hull) in world.hulls.iter().enumerate() {
                     let h = self.new_lit();
                     for &m in &hull.members {
                         self.clause(&[!lits[m], h]);
                     }
-                    self.hull.insert((i, t, j), h);
+                    self.hull.insert((i, t, k), h);
                 }
             }
             self.pi[i].push(lits);
@@ -559,11 +556,7 @@ impl<'w> Encoding<'w> {
     pub fn guard_literal(&self, guard: &Guard) -> Option<Lit> {
         match *guard {
             Guard::InCell { robot, t, cell } => self.cell_literal(robot, t, cell),
-            Guard::InHull { robot, t, cell } => self
-                .hull
-                .get(&(robot, t, cell))
-                .copied()
-                .or_else(|| self.cell_literal(robot, t, cell)),
+            Guard::InHull { robot, t, hull } => self.hull.get(&(robot, t, hull)).copied(),
             Guard::Separation {
                 a,
                 b,

@@ -8,11 +8,12 @@
 //! the robot waits or wanders, each refuted by its own program.
 //!
 //! [`relax`] finds, from the last step back, the steps at which ψ holds
-//! whatever the robot's cell among the hull's members
-//! ([`crate::world::CellHull`], a convex piece of free space around the
-//! proposed cell), by the direct semantics with those atoms unknown
+//! whatever the robot's cell among the members of a hull holding the
+//! proposed cell and the cells before and after it
+//! ([`crate::world::CellHull`], a convex piece of free space), by the
+//! direct semantics with those atoms unknown
 //! ([`crate::ltl::holds_for_every_completion`]), and relaxes "in the
-//! cell" to "in its hull" there ([`Guard::InHull`]), dropping the
+//! cell" to "in the hull" there ([`Guard::InHull`]), dropping the
 //! passages into and out of those steps. Every member's planning polygon
 //! lies in the hull, so the relaxed program is a relaxation of the
 //! proposal's: infeasible, its certificate is sound for the proposal, and
@@ -34,8 +35,8 @@ pub struct Relaxed {
     /// The proposal's guards, with the cells of the relaxed steps made
     /// hulls and the passages into and out of them dropped.
     pub guard_lits: Vec<(Lit, Guard)>,
-    /// `steps[t]`: whether step t was relaxed (t = 0..=L).
-    pub steps: Vec<bool>,
+    /// `hulls[t]`: the hull step t was relaxed to, if it was (t = 0..=L).
+    pub hulls: Vec<Option<usize>>,
 }
 
 /// The proposal `guard_lits` of a one-robot world at horizon `horizon`
@@ -54,40 +55,54 @@ pub fn relax(
     })?;
     // Step 0 is the start state and step 1 is entered from it, which need
     // not lie in any planning polygon: neither is relaxed.
-    let mut relaxed = vec![false; horizon + 1];
-    let mut any = false;
+    let mut relaxed: Vec<Option<usize>> = vec![None; horizon + 1];
     for t in (2..=horizon).rev() {
-        if world.cells[cells[t]].hull.is_none() {
+        let Some(hull) = hull_for(world, &cells, t) else {
             continue;
-        }
-        relaxed[t] = true;
+        };
+        relaxed[t] = Some(hull);
         let holds = holds_for_every_completion(
             &world.formula,
             horizon + 1,
             Some(loop_start),
             &mut |s, atom| atom_value(world, cells[s], relaxed[s], atom),
         );
-        relaxed[t] = holds;
-        any |= holds;
+        if !holds {
+            relaxed[t] = None;
+        }
     }
-    if !any {
+    if relaxed.iter().all(Option::is_none) {
         return None;
     }
     let lits = guard_lits
         .iter()
         .filter_map(|&(lit, g)| match g {
-            Guard::InCell { robot, t, cell } if relaxed[t] => {
-                let hull = Guard::InHull { robot, t, cell };
+            Guard::InCell { robot, t, .. } if relaxed[t].is_some() => {
+                let hull = Guard::InHull {
+                    robot,
+                    t,
+                    hull: relaxed[t]?,
+                };
                 Some((enc.guard_literal(&hull).unwrap_or(lit), hull))
             }
-            Guard::Passage { t, .. } if relaxed[t] || relaxed[t - 1] => None,
+            Guard::Passage { t, .. } if relaxed[t].is_some() || relaxed[t - 1].is_some() => None,
             _ => Some((lit, g)),
         })
         .collect();
     Some(Relaxed {
         guard_lits: lits,
-        steps: relaxed,
+        hulls: relaxed,
     })
+}
+
+/// The hull with the most members that holds the proposal's cells at steps
+/// t − 1, t and t + 1 (the neighbours a kept step's passage would have
+/// kept the motion in), if any.
+fn hull_for(world: &World, cells: &[usize], t: usize) -> Option<usize> {
+    let around = &cells[t - 1..(t + 2).min(cells.len())];
+    (0..world.hulls.len())
+        .filter(|&h| around.iter().all(|c| world.hulls[h].members.contains(c)))
+        .max_by_key(|&h| (world.hulls[h].members.len(), std::cmp::Reverse(h)))
 }
 
 /// The proposal's cell at every step `0..=horizon` (the start cell at 0),
@@ -107,9 +122,9 @@ fn proposal_cells(
     (!cells.contains(&usize::MAX)).then_some(cells)
 }
 
-/// The atom's truth with the robot in `cell`, or, where `relaxed`,
-/// anywhere in the cell's hull: known where all members agree.
-fn atom_value(world: &World, cell: usize, relaxed: bool, atom: &Atom) -> Option<bool> {
+/// The atom's truth with the robot in `cell`, or, where relaxed to a
+/// hull, anywhere in it: known where all its members agree.
+fn atom_value(world: &World, cell: usize, relaxed: Option<usize>, atom: &Atom) -> Option<bool> {
     let value = |c: usize| match atom {
         Atom::In { area, .. } => in_area(world, c, *area),
         Atom::Count {
@@ -122,8 +137,7 @@ fn atom_value(world: &World, cell: usize, relaxed: bool, atom: &Atom) -> Option<
             *bound,
         ),
     };
-    let hull = world.cells[cell].hull.as_ref().filter(|_| relaxed);
-    let Some(hull) = hull else {
+    let Some(hull) = relaxed.map(|h| &world.hulls[h]) else {
         return Some(value(cell));
     };
     let first = value(hull.members[0]);
@@ -149,42 +163,44 @@ const INSIDE: f64 = 1e-7;
 
 /// The cells of a relaxed program's trajectory, `positions[t]` at step t:
 /// the proposal's cell `proposal[t]` where the step was kept, and where it
-/// was relaxed a member of its hull holding the position, adjacent to the
-/// cell before; `None` when some relaxed step has none, or when two
-/// consecutive relaxed samples do not lie in one hull or one cell (the
-/// motion between them could leave the free space).
+/// was relaxed (`hulls[t]`) a member of its hull holding the position,
+/// adjacent to the cell before; `None` when some relaxed step has none,
+/// or when two consecutive relaxed samples in different cells do not lie
+/// in one of their hulls (the motion between them could leave the free
+/// space).
 pub fn plan_cells(
     world: &World,
     proposal: &[usize],
-    relaxed: &[bool],
+    hulls: &[Option<usize>],
     positions: &[[f64; 2]],
 ) -> Option<Vec<usize>> {
     let mut cells: Vec<usize> = Vec::with_capacity(proposal.len());
     for (t, &p) in positions.iter().enumerate() {
-        let cell = if relaxed[t] {
-            let hull = world.cells[proposal[t]].hull.as_ref()?;
-            let before = cells.last().copied();
-            *hull.members.iter().find(|&&c| {
-                world.cells[c].polygon.contains(p, INSIDE)
-                    && before.is_none_or(|b| world.cells[b].neighbours.contains(&c))
-            })?
-        } else {
-            proposal[t]
+        let cell = match hulls[t] {
+            Some(h) => {
+                let before = cells.last().copied();
+                *world.hulls[h].members.iter().find(|&&c| {
+                    world.cells[c].polygon.contains(p, INSIDE)
+                        && before.is_none_or(|b| world.cells[b].neighbours.contains(&c))
+                })?
+            }
+            None => proposal[t],
         };
         if let Some(&before) = cells.last() {
             if !world.cells[before].neighbours.contains(&cell) {
                 return None;
             }
-            if relaxed[t] && relaxed[t - 1] && before != cell {
+            if before != cell && hulls[t].is_some() && hulls[t - 1].is_some() {
                 let q = positions[t - 1];
-                let in_hull = |c: usize| {
-                    world.cells[c].hull.as_ref().is_some_and(|h| {
-                        h.inner
+                let in_hull = |h: Option<usize>| {
+                    h.is_some_and(|h| {
+                        world.hulls[h]
+                            .inner
                             .iter()
                             .all(|h| h.contains(p, INSIDE) && h.contains(q, INSIDE))
                     })
                 };
-                if !in_hull(proposal[t - 1]) && !in_hull(proposal[t]) {
+                if !in_hull(hulls[t - 1]) && !in_hull(hulls[t]) {
                     return None;
                 }
             }
@@ -269,32 +285,45 @@ mod tests {
         (cells, lits)
     }
 
-    /// In reach-avoid, every step with a hull is relaxed but the one that
-    /// reaches the goal (and steps 0 and 1); the passages into and out of
-    /// relaxed steps are dropped, and a relaxed step's literal is its
-    /// hull's, not its cell's.
+    /// In reach-avoid, every step with a hull holding its cell and the cells
+    /// before and after it is relaxed but the one that reaches the goal
+    /// (and steps 0 and 1), the middle of the route under o1 among them;
+    /// the passages into and out of relaxed steps are dropped, and a
+    /// relaxed step's literal is its hull's, not its cell's.
     #[test]
     fn reach_avoid_keeps_only_the_step_reaching_the_goal() {
         let world = fig1();
         let mut enc = Encoding::new(&world);
         let (cells, lits) = route(&world, &mut enc);
         let relaxed = relax(&world, &enc, &lits, cells.len() - 1).expect("steps to relax");
-        let want: Vec<bool> = (0..cells.len())
-            .map(|t| t >= 2 && t != GOAL_STEP && world.cells[cells[t]].hull.is_some())
+        let want: Vec<Option<usize>> = (0..cells.len())
+            .map(|t| {
+                (t >= 2 && t != GOAL_STEP)
+                    .then(|| hull_for(&world, &cells, t))
+                    .flatten()
+            })
             .collect();
-        assert_eq!(relaxed.steps, want);
-        assert!(
-            want[GOAL_STEP + 1] && want[2],
-            "the goal's and the start's cells have hulls"
-        );
+        assert_eq!(relaxed.hulls, want);
+        // The start's cell, the middle of the route right of o1 (cell 4
+        // then cell 1 below it) and the goal.
+        for t in [2, 3, 7, GOAL_STEP + 1] {
+            assert!(want[t].is_some(), "step {t} (cell {}) has a hull", cells[t]);
+        }
+        for (t, h) in want.iter().enumerate() {
+            if let Some(h) = *h {
+                let members = &world.hulls[h].members;
+                let around = &cells[t - 1..(t + 2).min(cells.len())];
+                assert!(around.iter().all(|c| members.contains(c)), "step {t}");
+            }
+        }
         for &(lit, g) in &relaxed.guard_lits {
             match g {
-                Guard::InCell { t, .. } => assert!(!want[t], "step {t} kept"),
-                Guard::InHull { t, cell, .. } => {
-                    assert!(want[t]);
-                    assert_ne!(Some(lit), enc.cell_literal(0, t, cell));
+                Guard::InCell { t, .. } => assert!(want[t].is_none(), "step {t} kept"),
+                Guard::InHull { t, hull, .. } => {
+                    assert_eq!(want[t], Some(hull));
+                    assert_ne!(Some(lit), enc.cell_literal(0, t, cells[t]));
                 }
-                Guard::Passage { t, .. } => assert!(!want[t] && !want[t - 1]),
+                Guard::Passage { t, .. } => assert!(want[t].is_none() && want[t - 1].is_none()),
                 Guard::LoopClosure { .. } => {}
                 Guard::Separation { .. } => panic!("one robot"),
             }
@@ -312,7 +341,7 @@ mod tests {
         let centre = |c: usize| world.cells[c].polygon.centroid();
         let mut positions: Vec<[f64; 2]> = cells.iter().map(|&c| centre(c)).collect();
         assert_eq!(
-            plan_cells(&world, &cells, &relaxed.steps, &positions),
+            plan_cells(&world, &cells, &relaxed.hulls, &positions),
             Some(cells.clone())
         );
         // Below the goal, then above p3's left half: the two cells share
@@ -325,11 +354,11 @@ mod tests {
         let mut moved = cells.clone();
         moved[last - 1] = below;
         positions[last] = centre(above);
-        assert_eq!(plan_cells(&world, &cells, &relaxed.steps, &positions), None);
+        assert_eq!(plan_cells(&world, &cells, &relaxed.hulls, &positions), None);
         positions[last] = centre(cells[last]);
         moved[last] = cells[last];
         assert_eq!(
-            plan_cells(&world, &cells, &relaxed.steps, &positions),
+            plan_cells(&world, &cells, &relaxed.hulls, &positions),
             Some(moved)
         );
     }

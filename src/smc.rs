@@ -692,7 +692,7 @@ impl Search<'_, '_> {
             .flatten();
         if let Some(crate::relax::Relaxed {
             guard_lits: relaxed_lits,
-            steps,
+            hulls,
         }) = relaxed
         {
             self.stats.relaxed_proposals += 1;
@@ -702,7 +702,7 @@ impl Search<'_, '_> {
             let robot = &world.robots[0];
             let positions: Vec<[f64; 2]> =
                 traj.states[0].iter().map(|x| robot.position(x)).collect();
-            if let Some(cells) = crate::relax::plan_cells(world, &proposal[0], &steps, &positions) {
+            if let Some(cells) = crate::relax::plan_cells(world, &proposal[0], &hulls, &positions) {
                 let plan = build_plan(world, loop_start, traj, vec![cells]);
                 if verify(world, &plan).is_ok() {
                     return Ok(Some(plan));

@@ -25,6 +25,8 @@ use crate::world::World;
 pub struct Symmetry {
     /// `cells[j]`: the cell that cell j maps onto (a permutation).
     cells: Vec<usize>,
+    /// `hulls[h]`: the hull ([`World::hulls`]) that hull h maps onto.
+    hulls: Vec<usize>,
     /// `axes[k] = (k', flip)`: the plane's axis k maps onto axis k',
     /// reversed when `flip`.
     axes: [(usize, bool); 2],
@@ -45,10 +47,10 @@ impl Symmetry {
                 t,
                 cell: self.cells[cell],
             },
-            Guard::InHull { robot, t, cell } => Guard::InHull {
+            Guard::InHull { robot, t, hull } => Guard::InHull {
                 robot,
                 t,
-                cell: self.cells[cell],
+                hull: self.hulls[hull],
             },
             Guard::Passage { robot, t, from, to } => Guard::Passage {
                 robot,
@@ -119,6 +121,7 @@ pub fn world_symmetries(world: &World) -> Vec<Symmetry> {
                 };
                 let mut symmetry = Symmetry {
                     cells: vec![],
+                    hulls: vec![],
                     axes,
                 };
                 if !world
@@ -132,6 +135,10 @@ pub fn world_symmetries(world: &World) -> Vec<Symmetry> {
                     continue;
                 };
                 symmetry.cells = cells;
+                let Some(hulls) = hull_map(world, &symmetry, centre) else {
+                    continue;
+                };
+                symmetry.hulls = hulls;
                 found.push(symmetry);
             }
         }
@@ -157,14 +164,6 @@ fn cell_map(world: &World, symmetry: &Symmetry, centre: [f64; 2]) -> Option<Vec<
         })?;
         map.push(image);
     }
-    // A relaxed guard's image must be the image cell's hull too.
-    for (cell, &image) in world.cells.iter().zip(&map) {
-        match (&cell.hull, &world.cells[image].hull) {
-            (None, None) => {}
-            (Some(a), Some(b)) if same_halfplanes(symmetry, centre, &a.inner, &b.inner) => {}
-            _ => return None,
-        }
-    }
     let mut seen = vec![false; map.len()];
     for &m in &map {
         if std::mem::replace(&mut seen[m], true) {
@@ -172,6 +171,23 @@ fn cell_map(world: &World, symmetry: &Symmetry, centre: [f64; 2]) -> Option<Vec<
         }
     }
     Some(map)
+}
+
+/// The hull each hull maps onto: the one of the image cells, with the
+/// image half-planes (`symmetry.cells` already set).
+fn hull_map(world: &World, symmetry: &Symmetry, centre: [f64; 2]) -> Option<Vec<usize>> {
+    world
+        .hulls
+        .iter()
+        .map(|hull| {
+            let mut members: Vec<usize> = hull.members.iter().map(|&c| symmetry.cells[c]).collect();
+            members.sort_unstable();
+            world.hulls.iter().position(|other| {
+                other.members == members
+                    && same_halfplanes(symmetry, centre, &hull.inner, &other.inner)
+            })
+        })
+        .collect()
 }
 
 /// Whether the half-planes `from` map onto `to`, as a set.

@@ -639,10 +639,10 @@ fn moved(g: &Guard, from: usize, to: usize, map: &[usize]) -> Guard {
             t: t - from + to,
             cell,
         },
-        Guard::InHull { robot, t, cell } => Guard::InHull {
+        Guard::InHull { robot, t, hull } => Guard::InHull {
             robot: map[robot],
             t: t - from + to,
-            cell,
+            hull,
         },
         Guard::Passage {
             robot,
@@ -810,10 +810,10 @@ fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
                             t: t + shift,
                             cell,
                         },
-                        Guard::InHull { robot, t, cell } => Guard::InHull {
+                        Guard::InHull { robot, t, hull } => Guard::InHull {
                             robot,
                             t: t + shift,
-                            cell,
+                            hull,
                         },
                         Guard::Passage { robot, t, from, to } => Guard::Passage {
                             robot,

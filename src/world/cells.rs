@@ -88,7 +88,7 @@ pub fn decompose(
     for list in &mut neighbours {
         list.sort_unstable();
     }
-    let mut result: Vec<Cell> = (0..n)
+    (0..n)
         .map(|i| {
             let (polygon, labels) = &cells[i];
             let inner = inner_halfplanes(i, &cells, &neighbours[i], margin);
@@ -98,30 +98,59 @@ pub fn decompose(
                 labels: labels.clone(),
                 neighbours: neighbours[i].clone(),
                 inner,
-                hull: None,
             }
         })
-        .collect();
-    let hulls: Vec<Option<CellHull>> = (0..n)
-        .map(|i| cell_hull(i, &result, obstacles, margin))
-        .collect();
-    for (cell, hull) in result.iter_mut().zip(hulls) {
-        cell.hull = hull;
-    }
-    result
+        .collect()
 }
 
-/// The cell's [`CellHull`]: start from the cell and its neighbours, take
-/// the convex hull of their planning polygons, add every cell it overlaps,
-/// and repeat until no cell is added; keep it when the members cover it
-/// (so it lies in free space) and it keeps the margin from every obstacle
-/// (a hull can cut closer to an obstacle's corner than its members do).
-fn cell_hull(i: usize, cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Option<CellHull> {
+/// The world's [`CellHull`]s, distinct by members, grown from every cell
+/// with all its neighbours, with each one of them and with each two.
+pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull> {
     let planning: Vec<Option<Polygon>> = cells
         .iter()
         .map(|c| c.inner.iter().try_fold(c.polygon.clone(), |p, h| p.clip(h)))
         .collect();
-    let mut members: Vec<usize> = cells[i].neighbours.clone();
+    let mut found: Vec<CellHull> = vec![];
+    for cell in cells {
+        let others: Vec<usize> = cell
+            .neighbours
+            .iter()
+            .copied()
+            .filter(|&n| n != cell.id)
+            .collect();
+        let mut seeds: Vec<Vec<usize>> = vec![cell.neighbours.clone()];
+        for (k, &a) in others.iter().enumerate() {
+            seeds.push(vec![cell.id, a]);
+            for &b in &others[k + 1..] {
+                seeds.push(vec![cell.id, a, b]);
+            }
+        }
+        for seed in seeds {
+            if let Some(hull) = grown_hull(seed, cells, &planning, obstacles, margin) {
+                if !found.iter().any(|h| h.members == hull.members) {
+                    found.push(hull);
+                }
+            }
+        }
+    }
+    found
+}
+
+/// The hull grown from the cells `seed` (see [`CellHull`]): the convex
+/// hull of their planning polygons, every cell it overlaps added, until no
+/// cell is added; `None` unless the members cover it (so that it lies in
+/// free space) and it keeps the margin from every obstacle (a hull can cut
+/// closer to an obstacle's corner than its members do).
+fn grown_hull(
+    seed: Vec<usize>,
+    cells: &[Cell],
+    planning: &[Option<Polygon>],
+    obstacles: &[Polygon],
+    margin: f64,
+) -> Option<CellHull> {
+    let mut members = seed;
+    members.sort_unstable();
+    members.dedup();
     if members.len() < 2 {
         return None;
     }
@@ -336,7 +365,8 @@ mod tests {
     }
     /// Fig. 1's layout: the goal's neighbours fill the box right of o2 and
     /// above o3, so the goal's hull is that box less the margin; the cell
-    /// above o1 has no hull (its neighbours' hull would cut o1).
+    /// above o1 is in no hull (any with a neighbour would cut o1), and the
+    /// two cells right of o1 make one.
     #[test]
     fn hulls_of_the_fig1_layout() {
         let ws = [0.0, 6.0, 0.0, 3.0];
@@ -353,8 +383,13 @@ mod tests {
         ];
         let m = 0.05;
         let cells = decompose(ws, &obstacles, &regions, m);
+        let found = hulls(&cells, &obstacles, m);
         let goal = cells.iter().position(|c| c.labels == vec![3]).unwrap();
-        let hull = cells[goal].hull.as_ref().expect("the goal has a hull");
+        let around_goal: Vec<usize> = cells[goal].neighbours.clone();
+        let hull = found
+            .iter()
+            .find(|h| around_goal.iter().all(|n| h.members.contains(n)))
+            .expect("the goal and its neighbours have a hull");
         let p = hull
             .inner
             .iter()
@@ -365,17 +400,22 @@ mod tests {
             assert!((got - want).abs() < 1e-9, "{b:?}");
         }
         assert!((p.area() - (2.0 - 2.0 * m) * (1.8 - 2.0 * m)).abs() < 1e-9);
-        for c in &cells {
-            if let Some(h) = &c.hull {
-                for n in &c.neighbours {
-                    assert!(h.members.contains(n));
-                }
-            }
-        }
         let above_o1 = cells
             .iter()
             .position(|c| c.polygon.bbox() == [1.0, 2.0, 2.4, 3.0])
             .unwrap();
-        assert!(cells[above_o1].hull.is_none());
+        assert!(
+            found.iter().all(|h| !h.members.contains(&above_o1)),
+            "every hull with the cell above o1 would cut o1"
+        );
+        // The cell right of o1 and the one below it make a box.
+        let right = cells
+            .iter()
+            .position(|c| c.polygon.bbox() == [2.0, 3.0, 1.0, 3.0]);
+        let below = cells
+            .iter()
+            .position(|c| c.polygon.bbox() == [2.0, 3.0, 0.0, 1.0]);
+        let pair: Vec<usize> = vec![below.unwrap(), right.unwrap()];
+        assert!(found.iter().any(|h| h.members == pair));
     }
 }

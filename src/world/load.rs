@@ -343,6 +343,7 @@ pub(crate) fn load(text: &str, file: &str, name: &str) -> Result<World, WorldErr
         ));
     }
 
+    let hulls = super::cells::hulls(&cells, &obstacle_polygons, planner.margin);
     let mut world = World {
         name: name.to_string(),
         path: None,
@@ -357,6 +358,7 @@ pub(crate) fn load(text: &str, file: &str, name: &str) -> Result<World, WorldErr
         propositions,
         planner,
         cells,
+        hulls,
         warnings: Vec::new(),
     };
 

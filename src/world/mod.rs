@@ -98,23 +98,21 @@ pub struct Cell {
     /// obstacle, the workspace edge or a cell with other labels, so that a
     /// planned position keeps δ of clearance and labels unambiguously.
     pub inner: Vec<HalfPlane>,
-    /// A convex piece of free space around the cell, or `None` where its
-    /// neighbours do not lie in one (see [`CellHull`]).
-    pub hull: Option<CellHull>,
 }
 
-/// The convex hull of the planning polygons of a cell and its neighbours
-/// (grown by the cells it overlaps until it covers only its members), when
-/// that hull lies in those cells and keeps the margin from every obstacle.
-/// Where the mission does not care which cell a lone robot is in at a step,
-/// the planner relaxes "in this cell" to "in its hull" (`crate::relax`):
-/// every member's planning polygon lies in the hull, so a program
-/// infeasible with the hull is infeasible with any member, and one
-/// proposal's program answers for the timings of its neighbours too.
+/// A convex piece of free space made of whole cells: the convex hull of
+/// the planning polygons of a few adjacent cells (a cell and all its
+/// neighbours, a cell and one or two of them), grown by the cells it
+/// overlaps until it covers only its members, kept when those cells cover
+/// it and it keeps the margin from every obstacle. Where the mission does
+/// not care which cell a lone robot is in at a step, the planner relaxes
+/// "in this cell" to "in a hull holding it and the cells before and after
+/// it" (`crate::relax`): every member's planning polygon lies in the hull,
+/// so a program infeasible with the hull is infeasible with any member,
+/// and one proposal's program answers for the timings of its neighbours.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellHull {
-    /// Ids of the cells the hull covers, sorted; the cell and its
-    /// neighbours among them.
+    /// Ids of the cells the hull covers, sorted.
     pub members: Vec<usize>,
     /// The hull's half-planes: the planning constraint "in the hull".
     pub inner: Vec<HalfPlane>,
@@ -178,6 +176,9 @@ pub struct World {
     pub planner: PlannerConfig,
     /// Convex decomposition of the free space.
     pub cells: Vec<Cell>,
+    /// The convex pieces of free space the planner may relax a lone
+    /// robot's cells to ([`CellHull`]), distinct by members.
+    pub hulls: Vec<CellHull>,
     /// Non-fatal findings (e.g. a count bound that can never hold).
     pub warnings: Vec<String>,
 }
