@@ -54,8 +54,9 @@ pub struct BenchArgs {
     #[arg(long, value_name = "D", value_parser = clap::value_parser!(u16).range(1..=50))]
     dwell: Option<u16>,
     /// Solve a lone robot's every proposal with its cell at every step, instead
-    /// of first relaxing the steps the mission does not need to a convex hull of
-    /// the cell's neighbours (the default; it often finds shorter plans).
+    /// of first relaxing the steps the mission does not need to a convex piece
+    /// of free space made of the cell and some of its neighbours (the default;
+    /// it often finds shorter plans).
     #[arg(long)]
     no_relax: bool,
     /// Print the rows as JSON lines instead of a table (the summaries go to stderr).

@@ -94,8 +94,9 @@ struct PlanArgs {
     #[arg(long, value_name = "D")]
     dwell: Option<usize>,
     /// Solve a lone robot's every proposal with its cell at every step, instead
-    /// of first relaxing the steps the mission does not need to a convex hull of
-    /// the cell's neighbours (the default; it often finds shorter plans).
+    /// of first relaxing the steps the mission does not need to a convex piece
+    /// of free space made of the cell and some of its neighbours (the default;
+    /// it often finds shorter plans).
     #[arg(long)]
     no_relax: bool,
 }
