@@ -39,16 +39,16 @@ pub struct Relaxed {
     pub hulls: Vec<Option<usize>>,
 }
 
-/// The proposal `guard_lits` of a one-robot world at horizon `horizon`
-/// (dwell 1) with every step ψ does not need relaxed; `None` when no step
-/// can be.
+/// The proposal `guard_lits` of a one-robot world (dwell 1), with the
+/// robot in cell `cells[t]` at step t = 0..=L, with every step ψ does not
+/// need relaxed; `None` when no step can be.
 pub fn relax(
     world: &World,
     enc: &Encoding,
     guard_lits: &[(Lit, Guard)],
-    horizon: usize,
+    cells: &[usize],
 ) -> Option<Relaxed> {
-    let cells = proposal_cells(world, guard_lits, horizon)?;
+    let horizon = cells.len() - 1;
     let loop_start = guard_lits.iter().find_map(|&(_, g)| match g {
         Guard::LoopClosure { k, .. } => Some(k),
         _ => None,
@@ -57,7 +57,7 @@ pub fn relax(
     // not lie in any planning polygon: neither is relaxed.
     let mut relaxed: Vec<Option<usize>> = vec![None; horizon + 1];
     for t in (2..=horizon).rev() {
-        let Some(hull) = hull_for(world, &cells, t) else {
+        let Some(hull) = hull_for(world, cells, t) else {
             continue;
         };
         relaxed[t] = Some(hull);
@@ -103,23 +103,6 @@ fn hull_for(world: &World, cells: &[usize], t: usize) -> Option<usize> {
     (0..world.hulls.len())
         .filter(|&h| around.iter().all(|c| world.hulls[h].members.contains(c)))
         .max_by_key(|&h| (world.hulls[h].members.len(), std::cmp::Reverse(h)))
-}
-
-/// The proposal's cell at every step `0..=horizon` (the start cell at 0),
-/// `None` if a step has none.
-fn proposal_cells(
-    world: &World,
-    guard_lits: &[(Lit, Guard)],
-    horizon: usize,
-) -> Option<Vec<usize>> {
-    let mut cells = vec![usize::MAX; horizon + 1];
-    cells[0] = world.start_cell(0);
-    for &(_, g) in guard_lits {
-        if let Guard::InCell { t, cell, .. } = g {
-            cells[t] = cell;
-        }
-    }
-    (!cells.contains(&usize::MAX)).then_some(cells)
 }
 
 /// The atom's truth with the robot in `cell`, or, where relaxed to a
@@ -192,12 +175,12 @@ pub fn plan_cells(
             }
             if before != cell && hulls[t].is_some() && hulls[t - 1].is_some() {
                 let q = positions[t - 1];
-                let in_hull = |h: Option<usize>| {
-                    h.is_some_and(|h| {
-                        world.hulls[h]
+                let in_hull = |hull: Option<usize>| {
+                    hull.is_some_and(|hull| {
+                        world.hulls[hull]
                             .inner
                             .iter()
-                            .all(|h| h.contains(p, INSIDE) && h.contains(q, INSIDE))
+                            .all(|side| side.contains(p, INSIDE) && side.contains(q, INSIDE))
                     })
                 };
                 if !in_hull(hulls[t - 1]) && !in_hull(hulls[t]) {
@@ -295,7 +278,7 @@ mod tests {
         let world = fig1();
         let mut enc = Encoding::new(&world);
         let (cells, lits) = route(&world, &mut enc);
-        let relaxed = relax(&world, &enc, &lits, cells.len() - 1).expect("steps to relax");
+        let relaxed = relax(&world, &enc, &lits, &cells).expect("steps to relax");
         let want: Vec<Option<usize>> = (0..cells.len())
             .map(|t| {
                 (t >= 2 && t != GOAL_STEP)
@@ -337,7 +320,7 @@ mod tests {
         let world = fig1();
         let mut enc = Encoding::new(&world);
         let (cells, lits) = route(&world, &mut enc);
-        let relaxed = relax(&world, &enc, &lits, cells.len() - 1).expect("steps to relax");
+        let relaxed = relax(&world, &enc, &lits, &cells).expect("steps to relax");
         let centre = |c: usize| world.cells[c].polygon.centroid();
         let mut positions: Vec<[f64; 2]> = cells.iter().map(|&c| centre(c)).collect();
         assert_eq!(

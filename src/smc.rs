@@ -688,7 +688,7 @@ impl Search<'_, '_> {
         });
         let proposal = self.enc.cells_in_model(guard_lits, l);
         let relaxed = (world.planner.dwell == 1 && !self.options.no_relax)
-            .then(|| crate::relax::relax(world, &self.enc, guard_lits, l))
+            .then(|| crate::relax::relax(world, &self.enc, guard_lits, &proposal[0]))
             .flatten();
         if let Some(crate::relax::Relaxed {
             guard_lits: relaxed_lits,

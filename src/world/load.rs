@@ -343,7 +343,12 @@ pub(crate) fn load(text: &str, file: &str, name: &str) -> Result<World, WorldErr
         ));
     }
 
-    let hulls = super::cells::hulls(&cells, &obstacle_polygons, planner.margin);
+    // Only a lone robot's proposals are relaxed (`crate::relax`).
+    let hulls = if robots.len() == 1 {
+        super::cells::hulls(&cells, &obstacle_polygons, planner.margin)
+    } else {
+        vec![]
+    };
     let mut world = World {
         name: name.to_string(),
         path: None,

@@ -177,7 +177,8 @@ pub struct World {
     /// Convex decomposition of the free space.
     pub cells: Vec<Cell>,
     /// The convex pieces of free space the planner may relax a lone
-    /// robot's cells to ([`CellHull`]), distinct by members.
+    /// robot's cells to ([`CellHull`]), distinct by members; empty in a
+    /// world of several robots, which are not relaxed.
     pub hulls: Vec<CellHull>,
     /// Non-fatal findings (e.g. a count bound that can never hold).
     pub warnings: Vec<String>,
