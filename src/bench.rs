@@ -19,7 +19,7 @@ mod tables;
 
 use indicatif::ProgressBar;
 use row::Row;
-use smcplan::{PlanOptions, World};
+use smcplan::{LoopEnd, PlanOptions, World};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -53,6 +53,11 @@ pub struct BenchArgs {
     /// 1 for the generated worlds except fig1-team, 6).
     #[arg(long, value_name = "D", value_parser = clap::value_parser!(u16).range(1..=50))]
     dwell: Option<u16>,
+    /// Which lassos a plan may be, for every instance (default: each world's
+    /// own, `any` for the generated worlds): `any` loop start, as in the
+    /// paper, or `last`, only the last plan step repeating (see `plan --help`).
+    #[arg(long = "loop", value_name = "LOOP", value_parser = ["any", "last"])]
+    loop_end: Option<String>,
     /// Solve a lone robot's every proposal with its cell at every step, instead
     /// of first relaxing the steps the mission does not need to a convex piece
     /// of free space made of the cell and some of its neighbours (the default;
@@ -70,7 +75,7 @@ pub struct BenchArgs {
     list: bool,
     /// Time execution and log writing instead of planning: the shipped worlds
     /// (`worlds/*.toml`) and lanes-8 (eight robots), or the world files named.
-    #[arg(long, conflicts_with_all = ["table", "filter", "list", "csv", "dwell", "orders", "no_relax"])]
+    #[arg(long, conflicts_with_all = ["table", "filter", "list", "csv", "dwell", "loop_end", "orders", "no_relax"])]
     sim: bool,
 }
 
@@ -127,8 +132,13 @@ fn jobs(args: &BenchArgs) -> Vec<Job> {
 }
 
 /// The job's world in each of `orders` robot orders (the first its own),
-/// with the `--dwell` override.
-fn load(job: &Job, dwell: Option<u16>, orders: usize) -> Result<Vec<World>, String> {
+/// with the `--dwell` and `--loop` overrides.
+fn load(
+    job: &Job,
+    dwell: Option<u16>,
+    loop_end: Option<LoopEnd>,
+    orders: usize,
+) -> Result<Vec<World>, String> {
     let mut worlds = vec![];
     for order in 0..orders.max(1) {
         let world = match &job.source {
@@ -154,6 +164,9 @@ fn load(job: &Job, dwell: Option<u16>, orders: usize) -> Result<Vec<World>, Stri
         let mut world = world.map_err(|e| e.to_string())?;
         if let Some(d) = dwell {
             world = world.with_dwell(d.into()).map_err(|e| e.to_string())?;
+        }
+        if let Some(l) = loop_end {
+            world = world.with_loop_end(l);
         }
         worlds.push(world);
     }
@@ -246,7 +259,10 @@ pub fn run(args: &BenchArgs) -> u8 {
     // that bad input stops the sweep before it starts.
     let worlds = match jobs
         .iter()
-        .map(|j| load(j, args.dwell, args.orders))
+        .map(|j| {
+            let loop_end = args.loop_end.as_deref().and_then(LoopEnd::from_name);
+            load(j, args.dwell, loop_end, args.orders)
+        })
         .collect::<Result<Vec<Vec<World>>, String>>()
     {
         Ok(w) => w,

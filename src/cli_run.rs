@@ -4,7 +4,7 @@
 use smcplan::log::{write_run, Log, LogError, Run};
 use smcplan::render::RenderOptions;
 use smcplan::report::PlanReport;
-use smcplan::{Outcome, Plan, PlanOptions, SimError, SimOptions, Verdict, World};
+use smcplan::{LoopEnd, Outcome, Plan, PlanOptions, SimError, SimOptions, Verdict, World};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -186,6 +186,9 @@ pub fn run(args: &RunArgs) -> u8 {
                         "{}: unsat: no plan up to horizon {}; nothing to run",
                         world.name, solved.stats.horizon
                     );
+                    if world.planner.loop_end == LoopEnd::LastStep {
+                        eprintln!("  (planner.loop = \"last\": only plans that end at rest were searched; a mission that needs perpetual motion has none)");
+                    }
                     return EXIT_VIOLATED;
                 }
                 Outcome::Unknown { reason } => {

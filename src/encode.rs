@@ -23,7 +23,7 @@
 
 use crate::convex::Guard;
 use crate::ltl::{AreaRef, Atom, Cmp, Formula};
-use crate::world::World;
+use crate::world::{LoopEnd, World};
 use std::collections::{HashMap, HashSet};
 use varisat::{ExtendFormula, Lit, Solver};
 
@@ -1012,6 +1012,10 @@ impl<'w> Encoding<'w> {
         // A robot goes on existing after the plan ends: every plan is a lasso.
         let must_loop = self.new_lit();
         self.clause(&[!must_loop, loop_exists]);
+        if self.world.planner.loop_end == LoopEnd::LastStep {
+            let last = loops[l].expect("loop literal exists for 1..=L");
+            self.clause(&[!must_loop, last]);
+        }
         self.horizons.insert(
             horizon,
             HorizonPart {

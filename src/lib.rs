@@ -83,4 +83,4 @@ pub use plan::Plan;
 pub use sim::{execute, Execution, SimError, SimOptions};
 pub use smc::{plan, HorizonProgress, Learnt, Outcome, PlanError, PlanOptions, Solved, Stats};
 pub use verdict::{verdict, Verdict};
-pub use world::{World, WorldError};
+pub use world::{LoopEnd, World, WorldError};

@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use smcplan::report::PlanReport;
-use smcplan::{Outcome, PlanOptions, World};
+use smcplan::{LoopEnd, Outcome, PlanOptions, World};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -93,6 +93,13 @@ struct PlanArgs {
     /// the SAT horizon then counts cell visits; X-free missions only.
     #[arg(long, value_name = "D")]
     dwell: Option<usize>,
+    /// Which lassos a plan may be (default: the world's `planner.loop`, else
+    /// `any`): `any` loop start, as in the paper, or `last`: only the last plan
+    /// step repeats, so the robots end at rest. `last` searches far fewer
+    /// loops but can lengthen the plan, and no mission that needs perpetual
+    /// motion can be met with it.
+    #[arg(long = "loop", value_name = "LOOP", value_parser = ["any", "last"])]
+    loop_end: Option<String>,
     /// Solve a lone robot's every proposal with its cell at every step, instead
     /// of first relaxing the steps the mission does not need to a convex piece
     /// of free space made of the cell and some of its neighbours (the default;
@@ -144,7 +151,10 @@ pub(crate) fn load_world(
 
 fn run_plan(args: &PlanArgs) -> u8 {
     let world = match load_world(&args.world, args.integrators, args.dwell) {
-        Ok(w) => w,
+        Ok(w) => match args.loop_end.as_deref().and_then(LoopEnd::from_name) {
+            Some(loop_end) => w.with_loop_end(loop_end),
+            None => w,
+        },
         Err(message) => {
             eprintln!("error: {message}");
             return EXIT_BAD_INPUT;
@@ -234,7 +244,12 @@ fn print_summary(world: &World, solved: &smcplan::Solved) {
                 world.name, plan.horizon
             );
         }
-        Outcome::Unsat => println!("{}: unsat, no plan up to horizon {}", world.name, s.horizon),
+        Outcome::Unsat => {
+            println!("{}: unsat, no plan up to horizon {}", world.name, s.horizon);
+            if world.planner.loop_end == LoopEnd::LastStep {
+                println!("  (only plans that end at rest were searched: a mission that needs perpetual motion has none; try --loop any)");
+            }
+        }
         Outcome::Unknown { reason } => println!("{}: unknown ({reason})", world.name),
     }
     println!(

@@ -8,7 +8,7 @@
 //! that fails it is a bug in the planner, never an output.
 
 use crate::ltl::{holds_on_lasso, AreaRef, Atom};
-use crate::world::World;
+use crate::world::{LoopEnd, World};
 use serde::{Deserialize, Serialize};
 
 /// One robot's part of a plan.
@@ -59,6 +59,14 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
     }
     match plan.loop_start {
         Some(k) if k == 0 || k > l => problems.push(format!("loop start {k} is outside 1..={l}")),
+        Some(k) if world.planner.loop_end == LoopEnd::LastStep
+            && k + world.planner.dwell != l + 1 =>
+        {
+            problems.push(format!(
+                "the loop starts at sample {k}, but planner.loop = \"last\" allows only the last plan step's (sample {})",
+                (l + 1).saturating_sub(world.planner.dwell)
+            ))
+        }
         Some(_) => {}
         None => problems.push("the plan is not a lasso: it has no loop, so the robots' behaviour after its end is undefined".into()),
     }

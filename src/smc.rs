@@ -30,7 +30,7 @@
 use crate::convex::{self, ConvexStats, Guard, LpOutcome};
 use crate::encode::{Encoding, SeparationHints};
 use crate::plan::{verify, Plan, RobotPlan};
-use crate::world::World;
+use crate::world::{LoopEnd, World};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -663,7 +663,9 @@ impl Search<'_, '_> {
                 shift_invariant = true;
                 self.stats.shift_invariant_certificates += 1;
                 self.enc.add_loop_pattern(cert_guards.clone());
-                if one_robot && world.planner.dwell == 1 {
+                // Only the last step may loop under `LoopEnd::LastStep`:
+                // longer loops are never proposed, so learning them buys nothing.
+                if one_robot && world.planner.dwell == 1 && world.planner.loop_end == LoopEnd::Any {
                     self.learn_longer_loops(l, &cert_guards, guards.len());
                 }
             }

@@ -1,7 +1,7 @@
 //! Every kind of bad world file is refused with the place and the fix; the
 //! non-fatal findings become warnings. Each test edits one valid world.
 
-use smcplan::world::{World, WorldError};
+use smcplan::world::{LoopEnd, World, WorldError};
 
 const GOOD: &str = r#"# a small valid world
 [workspace]
@@ -582,6 +582,14 @@ fn planner_settings() {
     assert_eq!(w.planner.max_horizon, 60);
     assert_eq!(w.planner.timeout_s, 5.0);
     assert_eq!(w.planner.margin, 0.0);
+    assert_eq!(w.planner.loop_end, LoopEnd::Any);
+    refused(
+        &edit("max_horizon = 30", "loop = \"rest\""),
+        "planner.loop",
+        "write \"any\"",
+    );
+    let w = load(&edit("max_horizon = 30", "loop = \"last\"")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(w.planner.loop_end, LoopEnd::LastStep);
 }
 
 #[test]

@@ -13,7 +13,7 @@ use std::path::Path;
 use std::process::Command;
 
 /// Every field of a row, as documented in the README ("Speed").
-const FIELDS: [&str; 29] = [
+const FIELDS: [&str; 30] = [
     "instance",
     "table",
     "status",
@@ -22,6 +22,7 @@ const FIELDS: [&str; 29] = [
     "horizon",
     "loop_start",
     "dwell",
+    "loop",
     "orders",
     "runs",
     "total_seconds",
@@ -94,6 +95,7 @@ fn check_single_row(args: &[&str], instance: &str, table: u64) {
     assert!(row["message"].is_null(), "{row}");
     assert!(row["horizon"].as_u64().is_some_and(|l| l > 0), "{row}");
     assert_eq!(row["dwell"], 4);
+    assert_eq!(row["loop"], "any");
     assert_eq!(row["orders"], 1);
     assert_eq!(row["runs"], 1);
     assert_eq!(row["run_seconds"].as_array().map(Vec::len), Some(1));

@@ -592,6 +592,31 @@ fn bad_timeout_and_horizon_options() {
         "--max-horizon 0: give a horizon of at least 1",
     );
     refused_option(&["--integrators", "0"], "choose between 1 and 32");
+    refused_option(&["--loop", "rest"], "[possible values: any, last]");
+}
+
+/// `plan --loop last`: the plan loops at its last step, at rest.
+#[test]
+fn a_plan_that_ends_at_rest() {
+    let run = smcplan([
+        OsStr::new("plan"),
+        shipped("triangle-reach.toml").as_os_str(),
+        OsStr::new("--loop"),
+        OsStr::new("last"),
+        OsStr::new("--json"),
+    ]);
+    assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
+    let report: Value = serde_json::from_str(&run.stdout).expect("one JSON object");
+    let l = as_usize(&report["horizon"], "horizon");
+    assert_eq!(as_usize(&report["loop_start"], "loop_start"), l, "{report}");
+    let states = list(&report["robots"][0]["states"], "states");
+    let (end, before) = (numbers(&states[l], "x_L"), numbers(&states[l - 1], "x_L-1"));
+    let moved = end
+        .iter()
+        .zip(&before)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(moved < 1e-6, "x_L = {end:?} after x_L-1 = {before:?}");
 }
 
 fn read_json(path: &Path) -> Value {

@@ -15,7 +15,7 @@ use nalgebra::DVector;
 use proptest::prelude::*;
 use smcplan::convex::{guards_infeasible, Guard};
 use smcplan::ltl::{AreaRef, Atom, Cmp, Formula};
-use smcplan::{Outcome, Plan, PlanOptions, Solved, World};
+use smcplan::{LoopEnd, Outcome, Plan, PlanOptions, Solved, World};
 use std::path::{Path, PathBuf};
 
 // ---------------------------------------------------------------------------
@@ -356,8 +356,17 @@ fn the_feasible_lassos_are_feasible() {
 
 /// Plans `f` on the strip and checks the answer independently.
 fn check_strip_mission(f: &Ltl) -> Outcome {
+    check_strip_mission_ending(f, LoopEnd::Any)
+}
+
+/// Plans `f` on the strip with the lassos `loop_end` allows and checks the
+/// answer independently: a plan's lasso satisfies `f` by the direct
+/// semantics (and loops at its last step, at rest, under
+/// [`LoopEnd::LastStep`]); an unsat answer is contradicted by no feasible
+/// lasso of that kind.
+fn check_strip_mission_ending(f: &Ltl, loop_end: LoopEnd) -> Outcome {
     let text = strip_text(f);
-    let world = strip_world(&text);
+    let world = strip_world(&text).with_loop_end(loop_end);
     let solved = smcplan::plan(&world, &PlanOptions::default())
         .unwrap_or_else(|e| panic!("planning `{text}` failed: {e}"));
     match &solved.outcome {
@@ -368,9 +377,26 @@ fn check_strip_mission(f: &Ltl) -> Outcome {
                 "`{text}` does not hold on the plan's lasso {word:?} (loop start {:?})",
                 plan.loop_start
             );
+            if loop_end == LoopEnd::LastStep {
+                let l = plan.horizon;
+                assert_eq!(plan.loop_start, Some(l), "`{text}`: {plan:?}");
+                let (end, before) = (&plan.robots[0].states[l], &plan.robots[0].states[l - 1]);
+                let moved = end
+                    .iter()
+                    .zip(before)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    moved < 1e-6,
+                    "`{text}`: the plan does not end at rest: {end:?} after {before:?}"
+                );
+            }
         }
         Outcome::Unsat => {
             for (xs, k) in feasible_lassos() {
+                if loop_end == LoopEnd::LastStep && k + 1 != xs.len() {
+                    continue;
+                }
                 let word: Vec<Vec<bool>> = xs.iter().map(|&x| strip_labels([x, 0.5])).collect();
                 assert!(
                     !holds(f, &word, Some(k)),
@@ -446,6 +472,20 @@ proptest! {
     #[test]
     fn random_missions_on_the_strip(f in strip_formula()) {
         check_strip_mission(&f);
+    }
+
+    /// Only the last step may loop: every answer checked as above, and a
+    /// plan that ends at rest is never shorter than the shortest plan.
+    #[test]
+    fn random_missions_on_the_strip_ending_at_rest(f in strip_formula()) {
+        let last = check_strip_mission_ending(&f, LoopEnd::LastStep);
+        if let Outcome::Sat(at_rest) = &last {
+            let any = check_strip_mission(&f);
+            let Outcome::Sat(shortest) = &any else {
+                panic!("`{}`: a plan ending at rest, but {any:?} with any loop", strip_text(&f));
+            };
+            prop_assert!(shortest.horizon <= at_rest.horizon);
+        }
     }
 }
 
@@ -1035,6 +1075,42 @@ fn the_shortest_loop_is_preferred_not_imposed() {
         k + 1 < plan.horizon,
         "the patrol's loop {k}..{} is too short to visit a and c",
         plan.horizon
+    );
+}
+
+/// `planner.loop = "last"`: a mission met at rest is planned to end at rest
+/// in as many steps as with any loop here; a patrol cannot end at rest, and
+/// the re-check refuses a patrol plan for a world that asks for it.
+#[test]
+fn a_loop_at_the_last_step_ends_at_rest() {
+    let reach = strip_world("F (r1 in c)");
+    let any = smcplan::plan(&reach, &PlanOptions::default()).expect("the strip plans");
+    let reach = reach.with_loop_end(LoopEnd::LastStep);
+    let last = smcplan::plan(&reach, &PlanOptions::default()).expect("the strip plans");
+    let (Outcome::Sat(any), Outcome::Sat(last)) = (&any.outcome, &last.outcome) else {
+        panic!("`F (r1 in c)`: {:?} / {:?}", any.outcome, last.outcome)
+    };
+    assert_eq!(last.loop_start, Some(last.horizon), "{last:?}");
+    assert_eq!(last.horizon, any.horizon);
+    let patrol = strip_world("G F (r1 in a) & G F (r1 in c)");
+    let solved = smcplan::plan(&patrol, &PlanOptions::default()).expect("the strip plans");
+    let Outcome::Sat(plan) = &solved.outcome else {
+        panic!("the patrol: {:?}", solved.outcome)
+    };
+    let patrol = patrol.with_loop_end(LoopEnd::LastStep);
+    let problems =
+        smcplan::plan::verify(&patrol, plan).expect_err("the patrol loops before its last step");
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.contains("planner.loop = \"last\"")),
+        "{problems:?}"
+    );
+    let solved = smcplan::plan(&patrol, &PlanOptions::default()).expect("the strip plans");
+    assert!(
+        matches!(solved.outcome, Outcome::Unsat),
+        "{:?}",
+        solved.outcome
     );
 }
 

@@ -2,7 +2,7 @@
 //! plan, keep the median run; and the row's text, JSON and CSV forms.
 
 use super::tables::Paper;
-use smcplan::{Outcome, PlanOptions, Stats, World};
+use smcplan::{LoopEnd, Outcome, PlanOptions, Stats, World};
 use std::fmt::Write;
 
 /// A row's answer.
@@ -52,6 +52,10 @@ pub struct Row {
     pub loop_start: Option<usize>,
     /// Samples per Boolean step.
     pub dwell: usize,
+    /// Which lassos a plan could be: "any" loop start or only the "last" step
+    /// ([`smcplan::LoopEnd`]).
+    #[serde(rename = "loop")]
+    pub loop_end: &'static str,
     /// Robot orders run (`--orders`: the world's own, then shuffles).
     pub orders: usize,
     /// Runs made, over all orders (fewer than orders × `--repeat` when a run
@@ -222,6 +226,10 @@ pub fn measure(
         horizon: run.horizon,
         loop_start: run.loop_start,
         dwell: worlds.first().map_or(1, |w| w.planner.dwell),
+        loop_end: worlds
+            .first()
+            .map_or(LoopEnd::Any, |w| w.planner.loop_end)
+            .name(),
         orders: worlds.len(),
         runs: n,
         total_seconds: total,
@@ -319,6 +327,7 @@ const CSV_COLUMNS: &[&str] = &[
     "horizon",
     "loop_start",
     "dwell",
+    "loop",
     "orders",
     "runs",
     "total_seconds",
@@ -370,6 +379,7 @@ pub fn csv_line(row: &Row) -> String {
         row.horizon.to_string(),
         opt(row.loop_start.map(|k| k.to_string())),
         row.dwell.to_string(),
+        row.loop_end.to_string(),
         row.orders.to_string(),
         row.runs.to_string(),
         opt(row.total_seconds.map(|t| t.to_string())),

@@ -6,7 +6,7 @@
 use super::cells::decompose;
 use super::dynamics::{integrator_chain, MAX_INTEGRATORS};
 use super::geometry::{norm_inf, Polygon};
-use super::{Area, PlannerConfig, Proposition, Robot, World, WorldError};
+use super::{Area, LoopEnd, PlannerConfig, Proposition, Robot, World, WorldError};
 use crate::ltl::{self, AreaRef, Atom, Formula, Vocabulary};
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
@@ -93,6 +93,8 @@ struct RawPlanner {
     timeout_s: Option<f64>,
     margin: Option<f64>,
     dwell: Option<i64>,
+    #[serde(rename = "loop")]
+    loop_end: Option<String>,
 }
 
 /// Builds errors for one file.
@@ -765,6 +767,16 @@ fn planner(ctx: &Ctx, raw: &RawPlanner) -> Result<PlannerConfig, WorldError> {
             ));
         }
         config.dwell = d as usize;
+    }
+    if let Some(name) = &raw.loop_end {
+        config.loop_end = LoopEnd::from_name(name).ok_or_else(|| {
+            ctx.err(
+                "planner.loop",
+                format!(
+                    "loop = \"{name}\"; write \"any\" (the lasso may loop back to any step) or \"last\" (only its last step repeats: the robots end at rest)"
+                ),
+            )
+        })?;
     }
     Ok(config)
 }

@@ -133,6 +133,9 @@ pub struct PlannerConfig {
     /// missions far easier to solve but can lengthen plans. Needs a formula
     /// without X (stuttering preserves X-free LTL only).
     pub dwell: usize,
+    /// Which lassos a plan may be: any loop (the paper's encoding), or
+    /// only those whose loop is the last plan step.
+    pub loop_end: LoopEnd,
 }
 
 impl Default for PlannerConfig {
@@ -142,6 +145,48 @@ impl Default for PlannerConfig {
             timeout_s: 120.0,
             margin: 0.1,
             dwell: 1,
+            loop_end: LoopEnd::Any,
+        }
+    }
+}
+
+/// Where a plan's lasso may loop back to.
+///
+/// A plan is an (L, k)-loop: its state at the end equals its state before
+/// step k, and the steps k..=L repeat forever. The paper allows any k.
+/// Missions a robot can finish and then stand still for (reach-avoid,
+/// visiting regions) are met by a plan that ends at rest, and the search
+/// for the shortest plan spends most of its effort refuting loops through
+/// earlier steps (Table I k = 8 at dwell 1: 515 of the 721 certificates at
+/// horizon 46 name a loop). [`LoopEnd::LastStep`] allows only k = L, which
+/// can lengthen the plan and makes a mission that needs perpetual motion
+/// (patrolling two disjoint regions) unsatisfiable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LoopEnd {
+    /// Any loop start k = 1..=L (the paper's encoding; complete).
+    #[default]
+    Any,
+    /// Only k = L: the last plan step repeats. At dwell 1 that is
+    /// x_L = x_{L−1}, an equilibrium (for integrator chains, the robots at
+    /// rest); at dwell d the last step's d samples repeat.
+    LastStep,
+}
+
+impl LoopEnd {
+    /// The name used in world files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            LoopEnd::Any => "any",
+            LoopEnd::LastStep => "last",
+        }
+    }
+
+    /// The setting called `name` ("any" or "last"), if any.
+    pub fn from_name(name: &str) -> Option<LoopEnd> {
+        match name {
+            "any" => Some(LoopEnd::Any),
+            "last" => Some(LoopEnd::LastStep),
+            _ => None,
         }
     }
 }
@@ -307,6 +352,13 @@ impl World {
         }
         self.planner.dwell = dwell;
         Ok(self)
+    }
+
+    /// The same world with its plans' lassos restricted as `loop_end` says
+    /// (see [`LoopEnd`]).
+    pub fn with_loop_end(mut self, loop_end: LoopEnd) -> World {
+        self.planner.loop_end = loop_end;
+        self
     }
 
     /// The same world with every robot's integrator chain replaced by `k`
