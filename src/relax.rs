@@ -95,6 +95,28 @@ pub fn relax(
     })
 }
 
+/// The first step t after which ψ holds wherever the robot goes, with
+/// the robot in `cells[s]` at steps s ≤ t, on the lasso looping back to
+/// `loop_start`: past it only the dynamics, the bounds and the free space
+/// constrain the proposal. `None` when ψ needs every step.
+pub fn decided_at(world: &World, cells: &[usize], loop_start: usize) -> Option<usize> {
+    let horizon = cells.len() - 1;
+    (0..horizon).find(|&t| {
+        holds_for_every_completion(
+            &world.formula,
+            horizon + 1,
+            Some(loop_start),
+            &mut |s, atom| {
+                if s <= t {
+                    atom_value(world, cells[s], None, atom)
+                } else {
+                    atom_anywhere(world, atom)
+                }
+            },
+        )
+    })
+}
+
 /// The hull with the most members that holds the proposal's cells at steps
 /// t − 1, t and t + 1 (the neighbours a kept step's passage would have
 /// kept the motion in), if any.
@@ -127,6 +149,15 @@ fn atom_value(world: &World, cell: usize, relaxed: Option<usize>, atom: &Atom) -
     hull.members
         .iter()
         .all(|&c| value(c) == first)
+        .then_some(first)
+}
+
+/// The atom's truth wherever the robot is, when every cell agrees (an
+/// obstacle's atom is false in all of them).
+fn atom_anywhere(world: &World, atom: &Atom) -> Option<bool> {
+    let first = atom_value(world, 0, None, atom)?;
+    (1..world.cells.len())
+        .all(|c| atom_value(world, c, None, atom) == Some(first))
         .then_some(first)
 }
 
@@ -344,5 +375,29 @@ mod tests {
             plan_cells(&world, &cells, &relaxed.hulls, &positions),
             Some(moved)
         );
+    }
+
+    /// ψ is decided at the step reaching the goal in reach-avoid, and at the
+    /// later of the two visits in fig1-visit-2, whose "never in an
+    /// obstacle" holds wherever the robot goes; a route that never visits
+    /// p2 is decided nowhere.
+    #[test]
+    fn psi_is_decided_at_its_last_needed_step() {
+        let world = fig1();
+        let mut enc = Encoding::new(&world);
+        let (cells, _) = route(&world, &mut enc);
+        let l = cells.len() - 1;
+        assert_eq!(decided_at(&world, &cells, l), Some(GOAL_STEP));
+        let visit = World::from_file("worlds/fig1-visit-2.toml").expect("the shipped world loads");
+        let (cells, _) = route(&visit, &mut Encoding::new(&visit));
+        let (p1, p2) = (cell_at(&visit, [0.5, 2.5]), cell_at(&visit, [2.5, 0.5]));
+        assert_eq!(cells.iter().position(|&c| c == p1), Some(3));
+        assert_eq!(cells.iter().position(|&c| c == p2), Some(8));
+        assert_eq!(decided_at(&visit, &cells, l), Some(8));
+        let without_p2: Vec<usize> = cells
+            .iter()
+            .map(|&c| if c == p2 { cells[7] } else { c })
+            .collect();
+        assert_eq!(decided_at(&visit, &without_p2, l), None);
     }
 }

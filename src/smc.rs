@@ -698,6 +698,9 @@ impl Search<'_, '_> {
         }) = relaxed
         {
             self.stats.relaxed_proposals += 1;
+            if self.refuted_before_the_end(l, &relaxed_lits, &proposal[0], loop_start) {
+                return Ok(None);
+            }
             let Some(traj) = self.solve_alone(l, &relaxed_lits) else {
                 return Ok(None);
             };
@@ -723,6 +726,47 @@ impl Search<'_, '_> {
             )));
         }
         Ok(Some(plan))
+    }
+
+    /// Under [`LoopEnd::LastStep`], whether the relaxed proposal
+    /// `guard_lits` (the robot in `cells`) is infeasible without its cells
+    /// after the step at which ψ is decided ([`crate::relax::decided_at`]),
+    /// the loop closure kept: then its certificate, learnt from that
+    /// program, holds whatever the robot does between ψ's decision and
+    /// coming to rest. Without it, the certificates of Table I at dwell 1
+    /// often named where the robot wandered after the goal (74 of the 325
+    /// at horizon 52 of k = 10 went back below o2), one proposal each.
+    /// Programs with `--loop last`, k = 2..10: 972 / 575 / 1063 / 1636 /
+    /// 1781 / 1785 / 6698 / 5386 / 15456 → 973 / 571 / 1032 / 1363 / 1675
+    /// / 1481 / 4027 / 3558 / 10273; 207 of the 208 such programs on k = 8
+    /// were infeasible. With any
+    /// loop it loses (Table I k = 5 2159 → 5234 programs): there the
+    /// certificates about the lasso's end are learnt as patterns at every
+    /// later horizon and for longer loops, which this one is not.
+    fn refuted_before_the_end(
+        &mut self,
+        l: usize,
+        guard_lits: &[(varisat::Lit, Guard)],
+        cells: &[usize],
+        loop_start: Option<usize>,
+    ) -> bool {
+        let world = self.world;
+        if world.planner.loop_end != LoopEnd::LastStep {
+            return false;
+        }
+        let Some(decided) = loop_start.and_then(|k| crate::relax::decided_at(world, cells, k))
+        else {
+            return false;
+        };
+        if decided + 1 >= l {
+            return false;
+        }
+        let kept: Vec<(varisat::Lit, Guard)> = guard_lits
+            .iter()
+            .copied()
+            .filter(|(_, g)| matches!(g, Guard::LoopClosure { .. }) || g.time() <= decided)
+            .collect();
+        self.solve_alone(l, &kept).is_none()
     }
 
     /// A lone robot's program for `guard_lits`: the trajectory when
