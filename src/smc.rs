@@ -715,6 +715,9 @@ impl Search<'_, '_> {
             }
             self.stats.relaxed_refused += 1;
         }
+        if self.refuted_before_the_end(l, guard_lits, &proposal[0], loop_start) {
+            return Ok(None);
+        }
         let Some(traj) = self.solve_alone(l, guard_lits) else {
             return Ok(None);
         };
@@ -728,8 +731,9 @@ impl Search<'_, '_> {
         Ok(Some(plan))
     }
 
-    /// Under [`LoopEnd::LastStep`], whether the relaxed proposal
-    /// `guard_lits` (the robot in `cells`) is infeasible without its cells
+    /// Under [`LoopEnd::LastStep`], whether the proposal `guard_lits`
+    /// (relaxed where it could be; the robot in `cells`) is infeasible
+    /// without its cells
     /// after the step at which ψ is decided ([`crate::relax::decided_at`]),
     /// the loop closure kept: then its certificate, learnt from that
     /// program, holds whatever the robot does between ψ's decision and
@@ -739,7 +743,9 @@ impl Search<'_, '_> {
     /// Programs with `--loop last`, k = 2..10: 972 / 575 / 1063 / 1636 /
     /// 1781 / 1785 / 6698 / 5386 / 15456 → 973 / 571 / 1032 / 1363 / 1675
     /// / 1481 / 4027 / 3558 / 10273; 207 of the 208 such programs on k = 8
-    /// were infeasible. With any
+    /// were infeasible. At dwell 4, where nothing is relaxed, Table I
+    /// 1358 → 1131 programs (k = 10 461 → 207, the other rows 0 to 16 %
+    /// more) and Table II 468 → 477. With any
     /// loop it loses (Table I k = 5 2159 → 5234 programs): there the
     /// certificates about the lasso's end are learnt as patterns at every
     /// later horizon and for longer loops, which this one is not.
