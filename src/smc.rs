@@ -733,22 +733,23 @@ impl Search<'_, '_> {
 
     /// Under [`LoopEnd::LastStep`], whether the proposal `guard_lits`
     /// (relaxed where it could be; the robot in `cells`) is infeasible
-    /// without its cells
-    /// after the step at which ψ is decided ([`crate::relax::decided_at`]),
-    /// the loop closure kept: then its certificate, learnt from that
-    /// program, holds whatever the robot does between ψ's decision and
-    /// coming to rest. Without it, the certificates of Table I at dwell 1
-    /// often named where the robot wandered after the goal (74 of the 325
-    /// at horizon 52 of k = 10 went back below o2), one proposal each.
-    /// Programs with `--loop last`, k = 2..10: 972 / 575 / 1063 / 1636 /
-    /// 1781 / 1785 / 6698 / 5386 / 15456 → 973 / 571 / 1032 / 1363 / 1675
-    /// / 1481 / 4027 / 3558 / 10273; 207 of the 208 such programs on k = 8
-    /// were infeasible. At dwell 4, where nothing is relaxed, Table I
-    /// 1358 → 1131 programs (k = 10 461 → 207, the other rows 0 to 16 %
-    /// more) and Table II 468 → 477. With any
-    /// loop it loses (Table I k = 5 2159 → 5234 programs): there the
-    /// certificates about the lasso's end are learnt as patterns at every
-    /// later horizon and for longer loops, which this one is not.
+    /// without its cells after the step at which ψ is decided
+    /// ([`crate::relax::decided_at`]), the loop closure kept. Its
+    /// certificate, learnt from that program, then holds whatever the
+    /// robot does between ψ's decision and coming to rest. Without it the
+    /// certificates of Table I at dwell 1 often named where the robot
+    /// wandered after the goal (74 of the 325 at horizon 52 of k = 10 went
+    /// back below o2), one proposal each.
+    ///
+    /// Programs with `--loop last`, Table I at dwell 1, k = 2..10: 972 /
+    /// 575 / 1063 / 1636 / 1781 / 1785 / 6698 / 5386 / 15456 → 973 / 571 /
+    /// 1032 / 1363 / 1675 / 1481 / 4027 / 3558 / 10273 (207 of the 208 such
+    /// programs on k = 8 were infeasible). At dwell 4, where nothing is
+    /// relaxed, Table I 1358 → 1131 (k = 10 461 → 207, the other rows 0 to
+    /// 16 % more) and Table II 468 → 477. With any loop it loses (Table I
+    /// k = 5 at dwell 1: 2159 → 5234): there the certificates about the
+    /// lasso's end are learnt as patterns for every later horizon and for
+    /// longer loops, which this one is not.
     fn refuted_before_the_end(
         &mut self,
         l: usize,
