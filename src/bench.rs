@@ -257,12 +257,10 @@ pub fn run(args: &BenchArgs) -> u8 {
     }
     // Every world is loaded (and its cells computed) before any timing, so
     // that bad input stops the sweep before it starts.
+    let loop_end = args.loop_end.as_deref().and_then(LoopEnd::from_name);
     let worlds = match jobs
         .iter()
-        .map(|j| {
-            let loop_end = args.loop_end.as_deref().and_then(LoopEnd::from_name);
-            load(j, args.dwell, loop_end, args.orders)
-        })
+        .map(|j| load(j, args.dwell, loop_end, args.orders))
         .collect::<Result<Vec<Vec<World>>, String>>()
     {
         Ok(w) => w,
