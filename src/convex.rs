@@ -1542,10 +1542,15 @@ pub fn certificate(
         }
     }
     // Free-start windows pay where the run-in is short against the prefix
-    // (a dwell of several samples) and for one robot: at dwell 1 the run-in
-    // alone is as long as most prefixes, and for pairs they steered the
-    // search into more iterations (cross N = 4, dwell 4: 53 → 58).
-    let free_pays = robots.len() == 1 && 2 * run_in_steps(world) <= last;
+    // (a dwell of several samples) and for one robot. At dwell 1 the run-in
+    // (20 steps) is at least half of nearly every prefix, and where it is
+    // not the windows rarely hold from a free start: on Table I k = 10 with
+    // `--loop last`, 989 programs found 6 certificates, and without them
+    // the row took 10273 → 7829 programs (Table I with `--loop last` 24953
+    // → 22377, with any loop 18132 → 18252 on the rows solved). For pairs
+    // they steered the search into more iterations (cross N = 4, dwell 4:
+    // 53 → 58).
+    let free_pays = robots.len() == 1 && world.planner.dwell > 1 && 2 * run_in_steps(world) <= last;
     if free_pays {
         if let Some(found) = free_window(world, guards, &within(&set, 0, last), last, stats) {
             return Some(found);
