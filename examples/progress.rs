@@ -1,5 +1,6 @@
 //! Prints the search's per-horizon progress for a world file: where the
-//! iterations and certificates of a run are spent.
+//! iterations and certificates of a run are spent, and the programs by the
+//! stage that asked for them.
 //!
 //! `cargo run --release --example progress -- worlds/cross-2.toml [DWELL [TIMEOUT_S]] [--no-relax]`
 fn main() {
@@ -44,6 +45,15 @@ fn main() {
                 "total {:.3} s, {} LPs, final LP {:.4} s",
                 solved.stats.total_seconds, solved.stats.lp_solves, solved.stats.final_lp_seconds
             );
+            println!("purpose              programs  seconds");
+            for p in &solved.stats.programs_by_purpose {
+                println!(
+                    "{:<19}  {:>8}  {:>7.3}",
+                    p.purpose.name(),
+                    p.programs,
+                    p.seconds
+                );
+            }
         }
         Err(e) => {
             eprintln!("{e}");

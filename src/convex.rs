@@ -233,6 +233,70 @@ pub enum LpOutcome {
     Failed(String),
 }
 
+/// What a program was solved for: the stage of the search that asked for
+/// it, so that a run's programs and convex seconds can be told apart
+/// (`examples/progress` prints them) before a stage is tuned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Purpose {
+    /// Anything not named below (tests, direct callers).
+    #[default]
+    Other,
+    /// The earliest-arrival cuts.
+    ReachabilityCut,
+    /// A lone robot's proposal (relaxed or not), all but its last step first.
+    Proposal,
+    /// A lone robot's proposal without its steps after ψ is decided.
+    PsiDecided,
+    /// A team's proposal: each robot alone, pairs, chains, the team, and
+    /// the softened separations.
+    Team,
+    /// A certificate's shortest infeasible prefix.
+    CertificatePrefix,
+    /// A certificate's lasso end from a free start.
+    CertificateFreeLoop,
+    /// A certificate's windows from a free start.
+    CertificateFreeWindow,
+    /// A certificate window's first step.
+    CertificateWindowStart,
+    /// Cutting a window down: Farkas weights, ranked run, deletion filter.
+    CertificateShrink,
+    /// The free-start test that makes a certificate shift-invariant.
+    CertificateShiftTest,
+    /// Loop patterns at every later horizon, and longer loops.
+    LoopPattern,
+}
+
+impl Purpose {
+    /// A short name, for tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Purpose::Other => "other",
+            Purpose::ReachabilityCut => "reachability cut",
+            Purpose::Proposal => "proposal",
+            Purpose::PsiDecided => "psi decided",
+            Purpose::Team => "team",
+            Purpose::CertificatePrefix => "cert: prefix",
+            Purpose::CertificateFreeLoop => "cert: free loop",
+            Purpose::CertificateFreeWindow => "cert: free window",
+            Purpose::CertificateWindowStart => "cert: window start",
+            Purpose::CertificateShrink => "cert: shrink",
+            Purpose::CertificateShiftTest => "cert: shift test",
+            Purpose::LoopPattern => "loop pattern",
+        }
+    }
+}
+
+/// Programs solved for one [`Purpose`], and their seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProgramsFor {
+    /// The stage that asked for them.
+    pub purpose: Purpose,
+    /// How many.
+    pub programs: usize,
+    /// Their wall-clock seconds, building the rows included.
+    pub seconds: f64,
+}
+
 /// Counters for the convex side, for the solver statistics, and the recent
 /// solutions that spare programs (keep one per search).
 #[derive(Debug, Clone, Default)]
@@ -243,6 +307,10 @@ pub struct ConvexStats {
     pub time: Duration,
     /// Time of the last feasible solve with objective (the final plan's LP).
     pub final_lp_time: Duration,
+    /// The stage the next programs are solved for; set by the caller.
+    pub purpose: Purpose,
+    /// Programs and seconds per purpose, in the order first met.
+    pub by_purpose: Vec<ProgramsFor>,
     /// Solutions of recent blocks, tried on a block before it is solved (see [`RecentSolutions`]).
     recent: RecentSolutions,
 }
@@ -299,6 +367,27 @@ const RECENT_SOLUTIONS_KEPT: usize = 256;
 /// How far a known solution may miss a row, relative to the row's scale:
 /// above clarabel's own accuracy (1e-8), far below any margin of the plan.
 const REUSE_TOLERANCE: f64 = 1e-6;
+
+impl ConvexStats {
+    /// Counts one program of `elapsed` under the current purpose.
+    fn count(&mut self, elapsed: Duration) {
+        self.solves += 1;
+        self.time += elapsed;
+        let purpose = self.purpose;
+        let seconds = elapsed.as_secs_f64();
+        match self.by_purpose.iter_mut().find(|p| p.purpose == purpose) {
+            Some(p) => {
+                p.programs += 1;
+                p.seconds += seconds;
+            }
+            None => self.by_purpose.push(ProgramsFor {
+                purpose,
+                programs: 1,
+                seconds,
+            }),
+        }
+    }
+}
 
 impl RecentSolutions {
     fn remember(&mut self, mut pairs: Vec<(VarKey, f64)>) {
@@ -535,8 +624,7 @@ pub fn solve(world: &World, query: &Query, stats: &mut ConvexStats) -> LpOutcome
     let recent = &mut stats.recent;
     let outcome = run_clarabel(world, &layout, &rows, query.guards.len(), recent, reuse);
     let elapsed = start.elapsed();
-    stats.solves += 1;
-    stats.time += elapsed;
+    stats.count(elapsed);
     if query.objective && matches!(outcome, LpOutcome::Feasible(_)) {
         stats.final_lp_time = elapsed;
     }
@@ -597,8 +685,7 @@ pub fn solve_soft_separations(
         &mut stats.recent,
         false,
     );
-    stats.solves += 1;
-    stats.time += start.elapsed();
+    stats.count(start.elapsed());
     match outcome {
         LpOutcome::Feasible(traj) => Some(traj),
         _ => None,
@@ -1510,6 +1597,7 @@ pub fn certificate(
     let mut prefix_weights: Option<(usize, Vec<f64>)> = weights
         .filter(|w| w.len() == set.len())
         .map(|w| (horizon_of(&set), w.to_vec()));
+    stats.purpose = Purpose::CertificatePrefix;
     let last = least_infeasible_step(horizon_of(&set), |n| {
         let p = within(&set, 0, n);
         if p.is_empty() {
@@ -1531,6 +1619,7 @@ pub fn certificate(
     // and it holds at every later horizon. Unlike the windows below this pays
     // at dwell 1 too (Table I k = 2 / 3 at dwell 1: 2.9 → 2.4 s, 5.6 → 5.1 s):
     // a lasso's end is short, however long the run-in.
+    stats.purpose = Purpose::CertificateFreeLoop;
     if robots.len() == 1 {
         let found = free_loop_window(world, guards, &within(&set, 0, last), robots[0], stats);
         if let Some(found) = found {
@@ -1551,6 +1640,7 @@ pub fn certificate(
     // they steered the search into more iterations (cross N = 4, dwell 4:
     // 53 → 58).
     let free_pays = robots.len() == 1 && world.planner.dwell > 1 && 2 * run_in_steps(world) <= last;
+    stats.purpose = Purpose::CertificateFreeWindow;
     if free_pays {
         if let Some(found) = free_window(world, guards, &within(&set, 0, last), last, stats) {
             return Some(found);
@@ -1566,6 +1656,7 @@ pub fn certificate(
         .and_then(|w| first_heavy_step(guards, &prefix, w));
     let mut window_weights: Option<(Vec<usize>, Vec<f64>)> =
         prefix_weights.map(|weights| (prefix, weights));
+    stats.purpose = Purpose::CertificateWindowStart;
     let lo = greatest_infeasible_start(last, guess, |from| {
         let p = within(&set, from, last);
         if p.is_empty() {
@@ -1585,6 +1676,7 @@ pub fn certificate(
     });
     let set = within(&set, lo, last);
     // 3. Farkas support of the window problem, confirmed by a re-solve.
+    stats.purpose = Purpose::CertificateShrink;
     let reused = window_weights
         .filter(|(window, _)| *window == set)
         .map(|(_, weights)| weights);
@@ -1616,6 +1708,7 @@ pub fn certificate(
         return None;
     }
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    stats.purpose = Purpose::CertificateShiftTest;
     let pattern = shift_invariant_pattern(world, &chosen, stats);
     Some(Certificate {
         set,

@@ -27,7 +27,7 @@
 //! that do not depend on the start state are blocked at every time shift
 //! and for every robot of the same dynamics ([`Encoding::add_pattern`]).
 
-use crate::convex::{self, ConvexStats, Guard, LpOutcome};
+use crate::convex::{self, ConvexStats, Guard, LpOutcome, Purpose};
 use crate::encode::{Encoding, SeparationHints};
 use crate::plan::{verify, Plan, RobotPlan};
 use crate::world::{LoopEnd, World};
@@ -132,6 +132,9 @@ pub struct Stats {
     /// One record per horizon tried, in order: the solver's progress, for logs.
     #[serde(skip)]
     pub progress: Vec<HorizonProgress>,
+    /// The programs and their seconds by the stage that asked for them.
+    #[serde(skip)]
+    pub programs_by_purpose: Vec<convex::ProgramsFor>,
 }
 
 /// What the search did at one horizon; logs replay these as progress lines.
@@ -254,6 +257,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         }
         search.stats.horizon = l;
         search.enc.add_horizon(l);
+        search.convex.purpose = Purpose::ReachabilityCut;
         cuts.extend_to(l, &mut search.enc, &mut search.convex, &mut search.stats);
         // Clauses added before a proposal hold in it: only those learnt on
         // it are looked for in it.
@@ -306,6 +310,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             let mut alone: Vec<Option<convex::Trajectory>> = vec![None; world.robots.len()];
             // The guards each robot's own solution was found for.
             let mut own_guards: Vec<Vec<Guard>> = vec![vec![]; world.robots.len()];
+            search.convex.purpose = Purpose::Team;
             if world.robots.len() > 1 {
                 for (i, solution) in alone.iter_mut().enumerate() {
                     let own = own_guard_indices(&guards, i);
@@ -530,6 +535,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
     stats.convex_seconds = convex.time.as_secs_f64();
     stats.final_lp_seconds = convex.final_lp_time.as_secs_f64();
     stats.lp_solves = convex.solves;
+    stats.programs_by_purpose.clone_from(&convex.by_purpose);
     stats.total_seconds = start.elapsed().as_secs_f64();
     Ok(Solved {
         outcome,
@@ -639,7 +645,9 @@ impl Search<'_, '_> {
     ) {
         let world = self.world;
         let one_robot = robots.len() == 1;
+        let purpose = self.convex.purpose;
         let cert = convex::certificate(world, guards, set, robots, weights, &mut self.convex);
+        self.convex.purpose = Purpose::LoopPattern;
         let mut shift_invariant = false;
         let Some(cert) = cert else {
             // Numerical trouble: block the whole proposal, and stop claiming completeness.
@@ -671,6 +679,7 @@ impl Search<'_, '_> {
             }
         }
         self.count_certificate(l, "convex", cert_guards, shift_invariant, guards.len());
+        self.convex.purpose = purpose;
     }
 
     /// A lone robot's proposal: the plan when its program is feasible,
@@ -698,6 +707,7 @@ impl Search<'_, '_> {
         }) = relaxed
         {
             self.stats.relaxed_proposals += 1;
+            self.convex.purpose = Purpose::Proposal;
             if self.refuted_before_the_end(l, &relaxed_lits, &proposal[0], loop_start) {
                 return Ok(None);
             }
@@ -715,6 +725,7 @@ impl Search<'_, '_> {
             }
             self.stats.relaxed_refused += 1;
         }
+        self.convex.purpose = Purpose::Proposal;
         if self.refuted_before_the_end(l, guard_lits, &proposal[0], loop_start) {
             return Ok(None);
         }
@@ -773,7 +784,10 @@ impl Search<'_, '_> {
             .copied()
             .filter(|(_, g)| matches!(g, Guard::LoopClosure { .. }) || g.time() <= decided)
             .collect();
-        self.solve_alone(l, &kept).is_none()
+        self.convex.purpose = Purpose::PsiDecided;
+        let refuted = self.solve_alone(l, &kept).is_none();
+        self.convex.purpose = Purpose::Proposal;
+        refuted
     }
 
     /// A lone robot's program for `guard_lits`: the trajectory when

@@ -13,7 +13,7 @@
 
 use nalgebra::DVector;
 use proptest::prelude::*;
-use smcplan::convex::{guards_infeasible, Guard};
+use smcplan::convex::{guards_infeasible, Guard, Purpose};
 use smcplan::ltl::{AreaRef, Atom, Cmp, Formula};
 use smcplan::{LoopEnd, Outcome, Plan, PlanOptions, Solved, World};
 use std::path::{Path, PathBuf};
@@ -1049,6 +1049,52 @@ fn planning_is_deterministic() {
     match (&first.outcome, &second.outcome) {
         (Outcome::Sat(a), Outcome::Sat(b)) => assert_eq!(a.robots, b.robots),
         other => panic!("cross-2 is sat twice, got {other:?}"),
+    }
+}
+
+/// Every program is counted once, under the stage that asked for it: the
+/// breakdown adds up to the run's programs and convex seconds, and names the
+/// stages a lone robot's and a team's searches go through.
+#[test]
+fn programs_are_counted_by_purpose() {
+    for (file, expected) in [
+        (
+            "fig1-reach-avoid.toml",
+            &[
+                Purpose::ReachabilityCut,
+                Purpose::Proposal,
+                Purpose::CertificatePrefix,
+            ][..],
+        ),
+        (
+            "cross-2.toml",
+            &[Purpose::ReachabilityCut, Purpose::Team][..],
+        ),
+    ] {
+        let solved = smcplan::plan(&load(file), &PlanOptions::default())
+            .unwrap_or_else(|e| panic!("{file}: {e}"));
+        let by = &solved.stats.programs_by_purpose;
+        let programs: usize = by.iter().map(|p| p.programs).sum();
+        assert_eq!(programs, solved.stats.lp_solves, "{file}: {by:?}");
+        let seconds: f64 = by.iter().map(|p| p.seconds).sum();
+        assert!(
+            (seconds - solved.stats.convex_seconds).abs() <= 1e-6 * (1.0 + seconds),
+            "{file}: {seconds} s by purpose, {} s in all",
+            solved.stats.convex_seconds
+        );
+        for purpose in expected {
+            assert!(
+                by.iter().any(|p| p.purpose == *purpose && p.programs > 0),
+                "{file}: no program for {purpose:?}: {by:?}"
+            );
+        }
+        for (i, p) in by.iter().enumerate() {
+            assert!(
+                by[..i].iter().all(|q| q.purpose != p.purpose),
+                "{file}: {:?} counted twice: {by:?}",
+                p.purpose
+            );
+        }
     }
 }
 
