@@ -286,8 +286,14 @@ impl Purpose {
     }
 }
 
+impl serde::Serialize for Purpose {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 /// Programs solved for one [`Purpose`], and their seconds.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ProgramsFor {
     /// The stage that asked for them.
     pub purpose: Purpose,

@@ -133,7 +133,6 @@ pub struct Stats {
     #[serde(skip)]
     pub progress: Vec<HorizonProgress>,
     /// The programs and their seconds by the stage that asked for them.
-    #[serde(skip)]
     pub programs_by_purpose: Vec<convex::ProgramsFor>,
 }
 

@@ -706,6 +706,17 @@ fn check_common(report: &Value, world: &World) {
             "stats.{key} missing or not a number: {stats:?}"
         );
     }
+    // The programs by purpose add up to all of them.
+    let by_purpose = list(&stats["programs_by_purpose"], "stats.programs_by_purpose");
+    let programs: usize = by_purpose
+        .iter()
+        .map(|p| {
+            assert!(p["purpose"].is_string(), "{p}");
+            assert!(p["seconds"].as_f64().is_some_and(|s| s >= 0.0), "{p}");
+            as_usize(&p["programs"], "programs of a purpose")
+        })
+        .sum();
+    assert_eq!(programs, as_usize(&stats["lp_solves"], "stats.lp_solves"));
     assert_eq!(
         list(&report["warnings"], "warnings").len(),
         world.warnings.len()
