@@ -699,7 +699,6 @@ pub fn solve_soft_separations(
     }
 }
 
-/// Dynamics (II.1), initial state and bounds (IV.1), and the ℓ1 epigraph.
 /// Per robot and sample (`i * (samples + 1) + s`), whether a guard keeps the
 /// robot's position in a cell or a hull there. Every cell and hull lies in
 /// the workspace, so their rows imply the workspace's, which are left out
@@ -727,6 +726,9 @@ fn held_in_place(world: &World, layout: &Layout, guards: &[Guard]) -> Vec<bool> 
     held
 }
 
+/// Dynamics (II.1), initial state and bounds (IV.1), and the ℓ1 epigraph;
+/// the workspace's bounds on a position except where `held` (from
+/// [`held_in_place`], or empty) says a guard keeps it in a cell or hull.
 fn base_rows(world: &World, layout: &Layout, free_start: bool, held: &[bool], rows: &mut Rows) {
     for &i in &layout.robots {
         let r = &world.robots[i];

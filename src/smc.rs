@@ -653,6 +653,7 @@ impl Search<'_, '_> {
             self.incomplete = true;
             let lits: Vec<_> = guard_lits.iter().map(|&(lit, _)| lit).collect();
             self.enc.block(&lits);
+            self.convex.purpose = purpose;
             return;
         };
         let cert_guards: Vec<Guard> = cert.set.iter().map(|&g| guards[g]).collect();

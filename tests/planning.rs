@@ -1053,8 +1053,9 @@ fn planning_is_deterministic() {
 }
 
 /// Every program is counted once, under the stage that asked for it: the
-/// breakdown adds up to the run's programs and convex seconds, and names the
-/// stages a lone robot's and a team's searches go through.
+/// breakdown adds up to the run's programs and convex seconds, every
+/// program has a stage, and it names the stages a lone robot's and a team's
+/// searches go through.
 #[test]
 fn programs_are_counted_by_purpose() {
     for (file, expected) in [
@@ -1081,6 +1082,10 @@ fn programs_are_counted_by_purpose() {
             (seconds - solved.stats.convex_seconds).abs() <= 1e-6 * (1.0 + seconds),
             "{file}: {seconds} s by purpose, {} s in all",
             solved.stats.convex_seconds
+        );
+        assert!(
+            by.iter().all(|p| p.purpose != Purpose::Other),
+            "{file}: a program without a stage: {by:?}"
         );
         for purpose in expected {
             assert!(
