@@ -56,8 +56,8 @@ pub struct BenchArgs {
     /// Which lassos a plan may be, for every instance (default: each world's
     /// own, `any` for the generated worlds): `any` loop start, as in the
     /// paper, or `last`, only the last plan step repeating (see `plan --help`).
-    #[arg(long = "loop", value_name = "LOOP", value_parser = ["any", "last"])]
-    loop_end: Option<String>,
+    #[arg(long = "loop", value_name = "LOOP", value_parser = crate::loop_end_parser())]
+    loop_end: Option<LoopEnd>,
     /// Solve a lone robot's every proposal with its cell at every step, instead
     /// of first relaxing the steps the mission does not need to a convex piece
     /// of free space made of the cell and some of its neighbours (the default;
@@ -257,10 +257,9 @@ pub fn run(args: &BenchArgs) -> u8 {
     }
     // Every world is loaded (and its cells computed) before any timing, so
     // that bad input stops the sweep before it starts.
-    let loop_end = args.loop_end.as_deref().and_then(LoopEnd::from_name);
     let worlds = match jobs
         .iter()
-        .map(|j| load(j, args.dwell, loop_end, args.orders))
+        .map(|j| load(j, args.dwell, args.loop_end, args.orders))
         .collect::<Result<Vec<Vec<World>>, String>>()
     {
         Ok(w) => w,

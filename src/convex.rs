@@ -699,7 +699,7 @@ pub fn solve_soft_separations(
     }
 }
 
-/// Per robot and sample (`i * (samples + 1) + s`), whether a guard keeps the
+/// Per robot and sample (at [`held_index`]), whether a guard keeps the
 /// robot's position in a cell or a hull there. Every cell and hull lies in
 /// the workspace, so their rows imply the workspace's, which are left out
 /// there: the same feasible set with fewer rows. Each program got 5–12 %
@@ -710,8 +710,7 @@ pub fn solve_soft_separations(
 /// solved in 58 s where it timed out). Table III and dwell 4: no change
 /// beyond the noise.
 fn held_in_place(world: &World, layout: &Layout, guards: &[Guard]) -> Vec<bool> {
-    let per_robot = layout.horizon + 1;
-    let mut held = vec![false; world.robots.len() * per_robot];
+    let mut held = vec![false; world.robots.len() * (layout.horizon + 1)];
     for guard in guards {
         let (Guard::InCell { robot, t, .. } | Guard::InHull { robot, t, .. }) = *guard else {
             continue;
@@ -720,10 +719,15 @@ fn held_in_place(world: &World, layout: &Layout, guards: &[Guard]) -> Vec<bool> 
             continue;
         }
         for s in layout.samples(t) {
-            held[robot * per_robot + s] = true;
+            held[held_index(layout, robot, s)] = true;
         }
     }
     held
+}
+
+/// Where robot `i`'s sample `s` is in [`held_in_place`]'s answer.
+fn held_index(layout: &Layout, i: usize, s: usize) -> usize {
+    i * (layout.horizon + 1) + s
 }
 
 /// Dynamics (II.1), initial state and bounds (IV.1), and the ℓ1 epigraph;
@@ -782,11 +786,7 @@ fn base_rows(world: &World, layout: &Layout, free_start: bool, held: &[bool], ro
             // Positions stay in the workspace whatever the cells say; this keeps
             // every LP bounded and prefix LPs meaningful. Where a cell or hull
             // holds the robot, its rows do it.
-            if held
-                .get(i * (layout.horizon + 1) + t)
-                .copied()
-                .unwrap_or(false)
-            {
+            if held.get(held_index(layout, i, t)).copied().unwrap_or(false) {
                 continue;
             }
             let [xmin, xmax, ymin, ymax] = world.workspace;

@@ -98,8 +98,8 @@ struct PlanArgs {
     /// step repeats, so the robots end at rest. `last` searches far fewer
     /// loops but can lengthen the plan, and no mission that needs perpetual
     /// motion can be met with it.
-    #[arg(long = "loop", value_name = "LOOP", value_parser = ["any", "last"])]
-    loop_end: Option<String>,
+    #[arg(long = "loop", value_name = "LOOP", value_parser = loop_end_parser())]
+    loop_end: Option<LoopEnd>,
     /// Solve a lone robot's every proposal with its cell at every step, instead
     /// of first relaxing the steps the mission does not need to a convex piece
     /// of free space made of the cell and some of its neighbours (the default;
@@ -133,6 +133,15 @@ fn quiet_broken_pipe() {
     }
 }
 
+/// `--loop any|last`, for `plan` and `bench`: clap lists the two names in
+/// its errors, and the value arrives as a [`LoopEnd`].
+pub(crate) fn loop_end_parser() -> impl clap::builder::TypedValueParser<Value = LoopEnd> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new([LoopEnd::Any.name(), LoopEnd::LastStep.name()])
+        // Only those two names get through, each a `LoopEnd`'s own.
+        .map(|name| LoopEnd::from_name(&name).expect("a LoopEnd's own name"))
+}
+
 /// Loads a world with the command-line overrides, or prints why not.
 pub(crate) fn load_world(
     path: &Path,
@@ -151,7 +160,7 @@ pub(crate) fn load_world(
 
 fn run_plan(args: &PlanArgs) -> u8 {
     let world = match load_world(&args.world, args.integrators, args.dwell) {
-        Ok(w) => match args.loop_end.as_deref().and_then(LoopEnd::from_name) {
+        Ok(w) => match args.loop_end {
             Some(loop_end) => w.with_loop_end(loop_end),
             None => w,
         },
