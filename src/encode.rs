@@ -1227,6 +1227,17 @@ impl<'w> Encoding<'w> {
         Ok(sat)
     }
 
+    /// After [`Self::solve`] found no model: a subset of its assumptions
+    /// that together with the clauses has none (not necessarily minimal),
+    /// so that a caller can drop the preferences among them that clash.
+    /// Empty when the last solve had a model.
+    pub fn failed_assumptions(&self) -> Vec<Lit> {
+        self.solver
+            .failed_core()
+            .map(<[Lit]>::to_vec)
+            .unwrap_or_default()
+    }
+
     /// Adds a blocking clause: not all of these guard literals together.
     pub fn block(&mut self, lits: &[Lit]) {
         let clause: Vec<Lit> = lits.iter().map(|&l| !l).collect();
