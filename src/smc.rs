@@ -1428,7 +1428,7 @@ formula = "true"
             .solve(l, &[], &SeparationHints::new())
             .expect("the solver answers")
             .expect("the room has a plan");
-        // r1 stays at the left wall; r2 comes from the right and meets it
+        // r1 stays put on the left; r2 comes from the right and meets it
         // at step 2, where no direction is kept.
         let r1 = trajectory(0, &[[0.5, 0.5], [0.5, 0.5], [0.5, 0.5]]);
         let r2 = trajectory(1, &[[1.5, 0.5], [1.5, 0.5], [0.5, 0.5]]);
