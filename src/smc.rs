@@ -1403,6 +1403,17 @@ epsilon = 0.2
 formula = "true"
 "#;
 
+    /// The SAT solver's first proposal at horizon `l`, the horizons up to
+    /// it added.
+    fn first_proposal(enc: &mut Encoding, l: usize) -> Vec<(varisat::Lit, Guard)> {
+        for h in 1..=l {
+            enc.add_horizon(h);
+        }
+        enc.solve(l, &[], &SeparationHints::new())
+            .expect("the solver answers")
+            .expect("the room has a plan")
+    }
+
     /// Robot `i`'s solution alone at these positions (one integrator: the
     /// state is the position).
     fn trajectory(i: usize, positions: &[[f64; 2]]) -> convex::Trajectory {
@@ -1421,13 +1432,7 @@ formula = "true"
         let world = World::from_toml_str(ROOM, "room.toml", "room").expect("the room is valid");
         let mut enc = Encoding::new(&world);
         let l = 2;
-        for h in 1..=l {
-            enc.add_horizon(h);
-        }
-        let proposal = enc
-            .solve(l, &[], &SeparationHints::new())
-            .expect("the solver answers")
-            .expect("the room has a plan");
+        let proposal = first_proposal(&mut enc, l);
         // r1 stays put on the left; r2 comes from the right and meets it
         // at step 2, where no direction is kept.
         let r1 = trajectory(0, &[[0.5, 0.5], [0.5, 0.5], [0.5, 0.5]]);
@@ -1453,13 +1458,7 @@ formula = "true"
         let world = World::from_toml_str(ROOM, "room.toml", "room").expect("the room is valid");
         let mut enc = Encoding::new(&world);
         let l = 3;
-        for h in 1..=l {
-            enc.add_horizon(h);
-        }
-        let proposal = enc
-            .solve(l, &[], &SeparationHints::new())
-            .expect("the solver answers")
-            .expect("the room has a plan");
+        let proposal = first_proposal(&mut enc, l);
         // r1 to the left of r2 at every step: a.x − b.x ≤ −margin.
         let mut hints = SeparationHints::new();
         for t in 1..=l {
