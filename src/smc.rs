@@ -1057,10 +1057,7 @@ fn separation_hints(
                     }
                 }
                 let scores = [gap[0], -gap[0], gap[1], -gap[1]];
-                let best = (0..4)
-                    .max_by(|&x, &y| scores[x].total_cmp(&scores[y]))
-                    .unwrap_or(0);
-                if only_kept && least[best] < needed {
+                if only_kept && least[best_direction(&scores)] < needed {
                     continue;
                 }
                 hints.insert((a, b, t), scores);
@@ -1167,21 +1164,27 @@ const HINT_ROUNDS: usize = 8;
 fn hinted_directions(enc: &Encoding, hints: &SeparationHints) -> Vec<varisat::Lit> {
     let mut lits = vec![];
     for (&(a, b, t), scores) in hints {
-        let k = (0..4)
-            .max_by(|&x, &y| scores[x].total_cmp(&scores[y]))
-            .unwrap_or(0);
+        let k = best_direction(scores);
         let guard = Guard::Separation {
             a,
             b,
             t,
             axis: k / 2,
-            positive: k % 2 == 0,
+            positive: k.is_multiple_of(2),
         };
         if let Some(lit) = enc.guard_literal(&guard) {
             lits.push(lit);
         }
     }
     lits
+}
+
+/// The direction (0: +x, 1: −x, 2: +y, 3: −y, as in [`Guard::Separation`])
+/// a hint's scores favour.
+fn best_direction(scores: &[f64; 4]) -> usize {
+    (0..4)
+        .max_by(|&x, &y| scores[x].total_cmp(&scores[y]))
+        .unwrap_or(0)
 }
 
 fn real_variables(world: &World, l: usize) -> usize {
