@@ -397,6 +397,22 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                 record_horizon(&mut search.stats, l, "plan found", start);
                 break 'horizons;
             }
+            // At dwell > 1 pairs and chains come before the team's program
+            // (there their order takes nothing from its Farkas ray, and no
+            // repair needs it): most failing proposals fail on a few
+            // robots, and then the team's program, the largest, is not
+            // needed. At dwell 1 the ray orders the pairs (see
+            // `pair_in_conflict`), so the team's program comes first.
+            let few_first = world.planner.dwell > 1 && world.robots.len() > 2;
+            if few_first {
+                let own = still_own(&guards, &alone, &own_guards);
+                if let Some((set, robots)) =
+                    fewer_in_conflict(world, l, &guards, None, &own, &mut search.convex)
+                {
+                    search.learn(l, &guard_lits, &guards, set, robots, None);
+                    continue;
+                }
+            }
             let mut outcome_team = solve_team(world, l, &guards, &mut search.convex);
             // Repair before learning: where the team cannot keep the
             // directions asked for, the team's closest trajectory (the
@@ -458,47 +474,23 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     break 'horizons;
                 }
                 LpOutcome::Infeasible { .. } | LpOutcome::Failed(_) => {
-                    // Pairs before the whole team: a conflict between two
-                    // robots is found on a program half the size or less.
-                    // At dwell 1 the pairs the team's Farkas ray weighs most
-                    // are tried first (see `pair_in_conflict`).
+                    // Pairs before learning from the whole team: a conflict
+                    // between two robots is found on a program half the
+                    // size or less. At dwell 1 the pairs the team's Farkas
+                    // ray weighs most are tried first (see
+                    // `pair_in_conflict`); beyond, they were tried above.
                     let weights = match &outcome_team {
                         LpOutcome::Infeasible { weights } if world.planner.dwell == 1 => {
                             Some(weights.as_slice())
                         }
                         _ => None,
                     };
-                    // A robot's own solution still holds where its own guards
-                    // are those it was found for (the hints and repairs
-                    // change separations, but the model is a new one).
-                    let alone: Vec<Option<&convex::Trajectory>> = (0..world.robots.len())
-                        .map(|i| {
-                            let own: Vec<Guard> = own_guard_indices(&guards, i)
-                                .iter()
-                                .map(|&g| guards[g])
-                                .collect();
-                            alone[i].as_ref().filter(|_| own == own_guards[i])
-                        })
-                        .collect();
-                    let pair =
-                        pair_in_conflict(world, l, &guards, weights, &alone, &mut search.convex);
-                    // No pair: the robots of the proposal's longest
-                    // separation chains, before the whole team.
-                    let few = pair.or_else(|| {
-                        crate::chains::chain_robot_sets(world, l, &guards)
-                            .into_iter()
-                            .take(CHAIN_SETS_TRIED)
-                            .find_map(|robots| {
-                                robots_infeasible_together(
-                                    world,
-                                    l,
-                                    &guards,
-                                    &robots,
-                                    &alone,
-                                    &mut search.convex,
-                                )
-                            })
-                    });
+                    let few = if few_first {
+                        None
+                    } else {
+                        let alone = still_own(&guards, &alone, &own_guards);
+                        fewer_in_conflict(world, l, &guards, weights, &alone, &mut search.convex)
+                    };
                     // The team's ray is for the whole proposal only.
                     let (set, robots, weights) = match few {
                         Some((set, robots)) => (set, robots, None),
@@ -889,6 +881,49 @@ impl Search<'_, '_> {
 
 /// The kind of certificate [`Search::learn_longer_loops`] learns, in traces.
 const LONGER_LOOP: &str = "longer-loop";
+
+/// The robots' own solutions (`alone`, found for `own_guards`) where they
+/// still hold: a robot's own solution holds where its own guards in
+/// `guards` are those it was found for (the hints and repairs change
+/// separations, but the model is a new one).
+fn still_own<'a>(
+    guards: &[Guard],
+    alone: &'a [Option<convex::Trajectory>],
+    own_guards: &[Vec<Guard>],
+) -> Vec<Option<&'a convex::Trajectory>> {
+    (0..alone.len())
+        .map(|i| {
+            let own: Vec<Guard> = own_guard_indices(guards, i)
+                .iter()
+                .map(|&g| guards[g])
+                .collect();
+            alone[i].as_ref().filter(|_| own == own_guards[i])
+        })
+        .collect()
+}
+
+/// The guards (indices) and robots of fewer robots than the team that
+/// cannot keep their part of the proposal together: a pair (see
+/// [`pair_in_conflict`]; `weights`, the team program's Farkas ray, orders
+/// them), else the robots of one of the proposal's longest separation
+/// chains.
+fn fewer_in_conflict(
+    world: &World,
+    l: usize,
+    guards: &[Guard],
+    weights: Option<&[f64]>,
+    alone: &[Option<&convex::Trajectory>],
+    convex: &mut ConvexStats,
+) -> Option<(Vec<usize>, Vec<usize>)> {
+    pair_in_conflict(world, l, guards, weights, alone, convex).or_else(|| {
+        // No pair: the robots of the proposal's longest separation chains,
+        // before the whole team.
+        crate::chains::chain_robot_sets(world, l, guards)
+            .into_iter()
+            .take(CHAIN_SETS_TRIED)
+            .find_map(|robots| robots_infeasible_together(world, l, guards, &robots, alone, convex))
+    })
+}
 
 /// The guards (indices) that constrain robot `i` alone: its cells,
 /// passages and the loop closure, not its separations.
