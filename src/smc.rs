@@ -265,6 +265,9 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         // with the solution: consecutive proposals often change another
         // robot's cells or only the separations, and the program is the same.
         let mut feasible_alone: HashMap<(usize, Vec<Guard>), convex::Trajectory> = HashMap::new();
+        // The same for sets of robots with the separations between them
+        // (pairs and chains): their programs recur as often.
+        let mut feasible_together = FeasibleSets::new();
         // Shortest loop first: while the SAT solver can close the lasso on
         // its last step (the robots hold still, or circle within one step),
         // it is asked for such a plan, which the dynamics meet far more often
@@ -406,9 +409,15 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             let few_first = world.planner.dwell > 1 && world.robots.len() > 2;
             if few_first {
                 let own = still_own(&guards, &alone, &own_guards);
-                if let Some((set, robots)) =
-                    fewer_in_conflict(world, l, &guards, None, &own, &mut search.convex)
-                {
+                if let Some((set, robots)) = fewer_in_conflict(
+                    world,
+                    l,
+                    &guards,
+                    None,
+                    &own,
+                    &mut search.convex,
+                    &mut feasible_together,
+                ) {
                     search.learn(l, &guard_lits, &guards, set, robots, None);
                     continue;
                 }
@@ -489,7 +498,15 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                         None
                     } else {
                         let alone = still_own(&guards, &alone, &own_guards);
-                        fewer_in_conflict(world, l, &guards, weights, &alone, &mut search.convex)
+                        fewer_in_conflict(
+                            world,
+                            l,
+                            &guards,
+                            weights,
+                            &alone,
+                            &mut search.convex,
+                            &mut feasible_together,
+                        )
                     };
                     // The team's ray is for the whole proposal only.
                     let (set, robots, weights) = match few {
@@ -882,6 +899,10 @@ impl Search<'_, '_> {
 /// The kind of certificate [`Search::learn_longer_loops`] learns, in traces.
 const LONGER_LOOP: &str = "longer-loop";
 
+/// Sets of robots with their guards, own and between them, whose
+/// program was found feasible at the current horizon.
+type FeasibleSets = std::collections::HashSet<(Vec<usize>, Vec<Guard>)>;
+
 /// The robots' own solutions (`alone`, found for `own_guards`) where they
 /// still hold: a robot's own solution holds where its own guards in
 /// `guards` are those it was found for (the hints and repairs change
@@ -914,14 +935,17 @@ fn fewer_in_conflict(
     weights: Option<&[f64]>,
     alone: &[Option<&convex::Trajectory>],
     convex: &mut ConvexStats,
+    known: &mut FeasibleSets,
 ) -> Option<(Vec<usize>, Vec<usize>)> {
-    pair_in_conflict(world, l, guards, weights, alone, convex).or_else(|| {
+    pair_in_conflict(world, l, guards, weights, alone, convex, known).or_else(|| {
         // No pair: the robots of the proposal's longest separation chains,
         // before the whole team.
         crate::chains::chain_robot_sets(world, l, guards)
             .into_iter()
             .take(CHAIN_SETS_TRIED)
-            .find_map(|robots| robots_infeasible_together(world, l, guards, &robots, alone, convex))
+            .find_map(|robots| {
+                robots_infeasible_together(world, l, guards, &robots, alone, convex, known)
+            })
     })
 }
 
@@ -955,6 +979,7 @@ fn pair_in_conflict(
     weights: Option<&[f64]>,
     alone: &[Option<&convex::Trajectory>],
     convex: &mut ConvexStats,
+    known: &mut FeasibleSets,
 ) -> Option<(Vec<usize>, Vec<usize>)> {
     let n = world.robots.len();
     if n == 2 {
@@ -976,7 +1001,9 @@ fn pair_in_conflict(
     // (0, 1), (0, 2), …
     pairs.sort_by(|x, y| y.2.total_cmp(&x.2));
     for (a, b, _) in pairs {
-        if let Some(found) = robots_infeasible_together(world, l, guards, &[a, b], alone, convex) {
+        if let Some(found) =
+            robots_infeasible_together(world, l, guards, &[a, b], alone, convex, known)
+        {
             return Some(found);
         }
     }
@@ -1015,21 +1042,29 @@ fn robots_infeasible_together(
     robots: &[usize],
     alone: &[Option<&convex::Trajectory>],
     convex: &mut ConvexStats,
+    known: &mut FeasibleSets,
 ) -> Option<(Vec<usize>, Vec<usize>)> {
     if convex::separations_kept(world, guards, robots, alone) {
         return None;
     }
     let set = convex::guards_among(guards, robots);
     let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+    let key = (robots.to_vec(), chosen);
+    if known.contains(&key) {
+        return None;
+    }
     let query = convex::Query {
         horizon: l,
         robots,
-        guards: &chosen,
+        guards: &key.1,
         objective: false,
         free_start: false,
     };
     match convex::solve(world, &query, convex) {
-        LpOutcome::Feasible(_) => None,
+        LpOutcome::Feasible(_) => {
+            known.insert(key);
+            None
+        }
         LpOutcome::Infeasible { weights } if world.planner.dwell > 1 => Some(
             convex::farkas_robots(world, l, guards, &set, robots, &weights, convex)
                 .unwrap_or((set, robots.to_vec())),
