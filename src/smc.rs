@@ -1498,6 +1498,47 @@ formula = "true"
         }
     }
 
+    /// A pair's program found feasible is remembered at its horizon: asked
+    /// again for the same guards, no program is solved; a pair whose
+    /// guards differ is solved.
+    #[test]
+    fn a_feasible_pair_is_solved_once() {
+        let world = World::from_toml_str(ROOM, "room.toml", "room").expect("the room is valid");
+        let mut enc = Encoding::new(&world);
+        let l = 2;
+        let first = first_proposal(&mut enc, l);
+        // The same cells with r1 left of r2 throughout, where they start.
+        let r1 = trajectory(0, &[[0.5, 0.5]; 3]);
+        let r2 = trajectory(1, &[[1.5, 0.5]; 3]);
+        let hints = separation_hints(&enc, &first, &[Some(&r1), Some(&r2)], l, 1, false);
+        let proposal = ask_with_hints(&mut enc, l, &first, &hints)
+            .expect("the solver answers")
+            .expect("the room has a plan");
+        let guards: Vec<Guard> = proposal.iter().map(|&(_, g)| g).collect();
+        let (mut convex, mut known) = (ConvexStats::default(), FeasibleSets::new());
+        let alone = [None, None];
+        let mut ask = |guards: &[Guard], convex: &mut ConvexStats| {
+            let before = convex.solves;
+            let conflict =
+                robots_infeasible_together(&world, l, guards, &[0, 1], &alone, convex, &mut known);
+            (conflict.is_some(), convex.solves - before)
+        };
+        assert_eq!(
+            ask(&guards, &mut convex),
+            (false, 1),
+            "the room's proposal is feasible"
+        );
+        assert_eq!(ask(&guards, &mut convex), (false, 0), "remembered");
+        // Without its loop closure the pair's program is another one.
+        let open: Vec<Guard> = guards
+            .iter()
+            .copied()
+            .filter(|g| !matches!(g, Guard::LoopClosure { .. }))
+            .collect();
+        assert_ne!(open.len(), guards.len());
+        assert_eq!(ask(&open, &mut convex), (false, 1));
+    }
+
     /// Only a direction the robots' own solutions keep at every sample of
     /// the step is hinted with `only_kept`; without, every close pair is.
     #[test]
