@@ -405,19 +405,20 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             // repair needs it): most failing proposals fail on a few
             // robots, and then the team's program, the largest, is not
             // needed. At dwell 1 the ray orders the pairs (see
-            // `pair_in_conflict`), so the team's program comes first.
+            // `FewerRobots::pair_in_conflict`), so the team's program comes first.
             let few_first = world.planner.dwell > 1 && world.robots.len() > 2;
             if few_first {
                 let own = still_own(&guards, &alone, &own_guards);
-                if let Some((set, robots)) = fewer_in_conflict(
+                let few = FewerRobots {
                     world,
                     l,
-                    &guards,
-                    None,
-                    &own,
-                    &mut search.convex,
-                    &mut feasible_together,
-                ) {
+                    guards: &guards,
+                    alone: &own,
+                    convex: &mut search.convex,
+                    known: &mut feasible_together,
+                }
+                .in_conflict(None);
+                if let Some((set, robots)) = few {
                     search.learn(l, &guard_lits, &guards, set, robots, None);
                     continue;
                 }
@@ -487,7 +488,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     // between two robots is found on a program half the
                     // size or less. At dwell 1 the pairs the team's Farkas
                     // ray weighs most are tried first (see
-                    // `pair_in_conflict`); beyond, they were tried above.
+                    // `FewerRobots::pair_in_conflict`); beyond, they were tried above.
                     let weights = match &outcome_team {
                         LpOutcome::Infeasible { weights } if world.planner.dwell == 1 => {
                             Some(weights.as_slice())
@@ -497,16 +498,16 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     let few = if few_first {
                         None
                     } else {
-                        let alone = still_own(&guards, &alone, &own_guards);
-                        fewer_in_conflict(
+                        let own = still_own(&guards, &alone, &own_guards);
+                        FewerRobots {
                             world,
                             l,
-                            &guards,
-                            weights,
-                            &alone,
-                            &mut search.convex,
-                            &mut feasible_together,
-                        )
+                            guards: &guards,
+                            alone: &own,
+                            convex: &mut search.convex,
+                            known: &mut feasible_together,
+                        }
+                        .in_conflict(weights)
                     };
                     // The team's ray is for the whole proposal only.
                     let (set, robots, weights) = match few {
@@ -923,30 +924,128 @@ fn still_own<'a>(
         .collect()
 }
 
-/// The guards (indices) and robots of fewer robots than the team that
-/// cannot keep their part of the proposal together: a pair (see
-/// [`pair_in_conflict`]; `weights`, the team program's Farkas ray, orders
-/// them), else the robots of one of the proposal's longest separation
-/// chains.
-fn fewer_in_conflict(
-    world: &World,
+/// The checks of a failing team proposal over fewer robots than the team
+/// (a pair, the robots of a separation chain): the proposal, the robots'
+/// own solutions, and the sets already found feasible at its horizon.
+struct FewerRobots<'a, 'c> {
+    world: &'a World,
+    /// The horizon.
     l: usize,
-    guards: &[Guard],
-    weights: Option<&[f64]>,
-    alone: &[Option<&convex::Trajectory>],
-    convex: &mut ConvexStats,
-    known: &mut FeasibleSets,
-) -> Option<(Vec<usize>, Vec<usize>)> {
-    pair_in_conflict(world, l, guards, weights, alone, convex, known).or_else(|| {
+    /// The proposal's guards.
+    guards: &'a [Guard],
+    /// The robots' own solutions where they still hold ([`still_own`]).
+    alone: &'a [Option<&'a convex::Trajectory>],
+    convex: &'c mut ConvexStats,
+    known: &'c mut FeasibleSets,
+}
+
+impl FewerRobots<'_, '_> {
+    /// The guards (indices) and robots of fewer robots than the team that
+    /// cannot keep their part of the proposal together: a pair (see
+    /// [`Self::pair_in_conflict`]; `weights`, the team program's Farkas
+    /// ray, orders them), else the robots of one of the proposal's longest
+    /// separation chains.
+    fn in_conflict(&mut self, weights: Option<&[f64]>) -> Option<(Vec<usize>, Vec<usize>)> {
+        if let Some(pair) = self.pair_in_conflict(weights) {
+            return Some(pair);
+        }
         // No pair: the robots of the proposal's longest separation chains,
         // before the whole team.
-        crate::chains::chain_robot_sets(world, l, guards)
+        crate::chains::chain_robot_sets(self.world, self.l, self.guards)
             .into_iter()
             .take(CHAIN_SETS_TRIED)
-            .find_map(|robots| {
-                robots_infeasible_together(world, l, guards, &robots, alone, convex, known)
-            })
-    })
+            .find_map(|robots| self.infeasible_together(&robots))
+    }
+
+    /// The guards (indices) and robots of the first pair of robots whose own
+    /// guards and mutual separations are infeasible together, if any. The
+    /// pairs are tried in index order, or with the team program's Farkas
+    /// weights (per guard) heaviest first by their separations' largest
+    /// weight. That order pays at dwell 1 and not beyond, in one pair of runs
+    /// against index order: cross N = 5 / 7 / 8 at dwell 1 took 5.7 / 9.5 /
+    /// 12.9 s instead of 9.0 / 16.8 / 18.6 s (N = 4 k = 6 28.4 s instead of
+    /// 25.4 s, the other cross rows within 2 %); at dwell 6 fig1-team N = 6
+    /// took 34.7 s instead of 10.6 s, and at dwell 4 cross N = 8 8.0 s
+    /// instead of 2.9 s.
+    fn pair_in_conflict(&mut self, weights: Option<&[f64]>) -> Option<(Vec<usize>, Vec<usize>)> {
+        let n = self.world.robots.len();
+        if n == 2 {
+            return None;
+        }
+        // The pairs with a separation between them, in index order, each with
+        // its separations' largest weight.
+        let mut heaviest: std::collections::BTreeMap<(usize, usize), f64> = Default::default();
+        for (g, guard) in self.guards.iter().enumerate() {
+            if let Guard::Separation { a, b, .. } = *guard {
+                let w = weights.and_then(|w| w.get(g).copied()).unwrap_or(0.0);
+                let m = heaviest.entry((a, b)).or_insert(w);
+                *m = m.max(w);
+            }
+        }
+        let mut pairs: Vec<(usize, usize, f64)> =
+            heaviest.into_iter().map(|((a, b), w)| (a, b, w)).collect();
+        // Heaviest first; the sort is stable, so without weights the order is
+        // (0, 1), (0, 2), …
+        pairs.sort_by(|x, y| y.2.total_cmp(&x.2));
+        for (a, b, _) in pairs {
+            if let Some(found) = self.infeasible_together(&[a, b]) {
+                return Some(found);
+            }
+        }
+        None
+    }
+
+    /// The guards (indices) and robots of `robots`, if their guards are
+    /// infeasible on their own (a program over those robots only). No program
+    /// is solved when the robots' own solutions of this proposal (`self.alone`)
+    /// keep every separation between them ([`convex::separations_kept`]): they
+    /// are a feasible point; nor when the same robots with the same guards
+    /// were found feasible before at this horizon (`self.known`, where a
+    /// feasible answer is kept). The search is the same; cross N = 8 at dwell 4
+    /// solved 1804 programs instead of 2030 (1.80 → 1.72 s, alternating runs
+    /// alone), the fig1-team rows the same programs.
+    ///
+    /// At dwell > 1 the answer is narrowed to the robots that carry the
+    /// program's Farkas ray, when they are fewer and confirmed
+    /// ([`convex::farkas_robots`]): the certificate is then taken apart on
+    /// programs over those robots only. A chain's robot set is often the
+    /// larger part of the team while its certificate names three to five. In
+    /// alternating runs alone, fig1-team N = 8 at dwell 6 took 36.7 / 36.9 s
+    /// instead of 40.3 / 41.3 s (6508 programs instead of 6804, 190 iterations
+    /// instead of 195); cross at dwell 4 kept its iterations on every row. At
+    /// dwell 1 the narrowed certificates steered the search into more
+    /// iterations (a first version, in one pair of runs: cross N = 6 / 7
+    /// 127 → 253 and 132 → 269, N = 8 274 → out of 60 s).
+    fn infeasible_together(&mut self, robots: &[usize]) -> Option<(Vec<usize>, Vec<usize>)> {
+        let (world, l, guards) = (self.world, self.l, self.guards);
+        if convex::separations_kept(world, guards, robots, self.alone) {
+            return None;
+        }
+        let set = convex::guards_among(guards, robots);
+        let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
+        let key = (robots.to_vec(), chosen);
+        if self.known.contains(&key) {
+            return None;
+        }
+        let query = convex::Query {
+            horizon: l,
+            robots,
+            guards: &key.1,
+            objective: false,
+            free_start: false,
+        };
+        match convex::solve(world, &query, self.convex) {
+            LpOutcome::Feasible(_) => {
+                self.known.insert(key);
+                None
+            }
+            LpOutcome::Infeasible { weights } if world.planner.dwell > 1 => Some(
+                convex::farkas_robots(world, l, guards, &set, robots, &weights, self.convex)
+                    .unwrap_or((set, robots.to_vec())),
+            ),
+            _ => Some((set, robots.to_vec())),
+        }
+    }
 }
 
 /// The guards (indices) that constrain robot `i` alone: its cells,
@@ -962,116 +1061,11 @@ fn own_guard_indices(guards: &[Guard], i: usize) -> Vec<usize> {
 /// first that is feasible ends the run. Not tuned.
 const LONGER_LOOPS_TRIED: usize = 8;
 
-/// The guards (indices) and robots of the first pair of robots whose own
-/// guards and mutual separations are infeasible together, if any. The
-/// pairs are tried in index order, or with the team program's Farkas
-/// weights (per guard) heaviest first by their separations' largest
-/// weight. That order pays at dwell 1 and not beyond, in one pair of runs
-/// against index order: cross N = 5 / 7 / 8 at dwell 1 took 5.7 / 9.5 /
-/// 12.9 s instead of 9.0 / 16.8 / 18.6 s (N = 4 k = 6 28.4 s instead of
-/// 25.4 s, the other cross rows within 2 %); at dwell 6 fig1-team N = 6
-/// took 34.7 s instead of 10.6 s, and at dwell 4 cross N = 8 8.0 s
-/// instead of 2.9 s.
-fn pair_in_conflict(
-    world: &World,
-    l: usize,
-    guards: &[Guard],
-    weights: Option<&[f64]>,
-    alone: &[Option<&convex::Trajectory>],
-    convex: &mut ConvexStats,
-    known: &mut FeasibleSets,
-) -> Option<(Vec<usize>, Vec<usize>)> {
-    let n = world.robots.len();
-    if n == 2 {
-        return None;
-    }
-    // The pairs with a separation between them, in index order, each with
-    // its separations' largest weight.
-    let mut heaviest: std::collections::BTreeMap<(usize, usize), f64> = Default::default();
-    for (g, guard) in guards.iter().enumerate() {
-        if let Guard::Separation { a, b, .. } = *guard {
-            let w = weights.and_then(|w| w.get(g).copied()).unwrap_or(0.0);
-            let m = heaviest.entry((a, b)).or_insert(w);
-            *m = m.max(w);
-        }
-    }
-    let mut pairs: Vec<(usize, usize, f64)> =
-        heaviest.into_iter().map(|((a, b), w)| (a, b, w)).collect();
-    // Heaviest first; the sort is stable, so without weights the order is
-    // (0, 1), (0, 2), …
-    pairs.sort_by(|x, y| y.2.total_cmp(&x.2));
-    for (a, b, _) in pairs {
-        if let Some(found) =
-            robots_infeasible_together(world, l, guards, &[a, b], alone, convex, known)
-        {
-            return Some(found);
-        }
-    }
-    None
-}
-
 /// How many of a failed team proposal's longest separation chains
 /// ([`crate::chains::chain_robot_sets`]) are tried as the robots in
 /// conflict, when no pair is: each costs one program over its robots, and
 /// the longest are the likeliest. Not tuned.
 const CHAIN_SETS_TRIED: usize = 4;
-
-/// The guards (indices) and robots of `robots`, if their guards are
-/// infeasible on their own (a program over those robots only). No program
-/// is solved when the robots' own solutions of this proposal (`alone`)
-/// keep every separation between them ([`convex::separations_kept`]): they
-/// are a feasible point. The search is the same; cross N = 8 at dwell 4
-/// solved 1804 programs instead of 2030 (1.80 → 1.72 s, alternating runs
-/// alone), the fig1-team rows the same programs.
-///
-/// At dwell > 1 the answer is narrowed to the robots that carry the
-/// program's Farkas ray, when they are fewer and confirmed
-/// ([`convex::farkas_robots`]): the certificate is then taken apart on
-/// programs over those robots only. A chain's robot set is often the
-/// larger part of the team while its certificate names three to five. In
-/// alternating runs alone, fig1-team N = 8 at dwell 6 took 36.7 / 36.9 s
-/// instead of 40.3 / 41.3 s (6508 programs instead of 6804, 190 iterations
-/// instead of 195); cross at dwell 4 kept its iterations on every row. At
-/// dwell 1 the narrowed certificates steered the search into more
-/// iterations (a first version, in one pair of runs: cross N = 6 / 7
-/// 127 → 253 and 132 → 269, N = 8 274 → out of 60 s).
-fn robots_infeasible_together(
-    world: &World,
-    l: usize,
-    guards: &[Guard],
-    robots: &[usize],
-    alone: &[Option<&convex::Trajectory>],
-    convex: &mut ConvexStats,
-    known: &mut FeasibleSets,
-) -> Option<(Vec<usize>, Vec<usize>)> {
-    if convex::separations_kept(world, guards, robots, alone) {
-        return None;
-    }
-    let set = convex::guards_among(guards, robots);
-    let chosen: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
-    let key = (robots.to_vec(), chosen);
-    if known.contains(&key) {
-        return None;
-    }
-    let query = convex::Query {
-        horizon: l,
-        robots,
-        guards: &key.1,
-        objective: false,
-        free_start: false,
-    };
-    match convex::solve(world, &query, convex) {
-        LpOutcome::Feasible(_) => {
-            known.insert(key);
-            None
-        }
-        LpOutcome::Infeasible { weights } if world.planner.dwell > 1 => Some(
-            convex::farkas_robots(world, l, guards, &set, robots, &weights, convex)
-                .unwrap_or((set, robots.to_vec())),
-        ),
-        _ => Some((set, robots.to_vec())),
-    }
-}
 
 /// For every pair of robots in close cells at a step, the scores of the four
 /// separation directions: the mean signed gap along each over the step's
@@ -1519,8 +1513,15 @@ formula = "true"
         let alone = [None, None];
         let mut ask = |guards: &[Guard], convex: &mut ConvexStats| {
             let before = convex.solves;
-            let conflict =
-                robots_infeasible_together(&world, l, guards, &[0, 1], &alone, convex, &mut known);
+            let conflict = FewerRobots {
+                world: &world,
+                l,
+                guards,
+                alone: &alone,
+                convex,
+                known: &mut known,
+            }
+            .infeasible_together(&[0, 1]);
             (conflict.is_some(), convex.solves - before)
         };
         assert_eq!(
