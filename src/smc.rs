@@ -405,7 +405,8 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             // repair needs it): most failing proposals fail on a few
             // robots, and then the team's program, the largest, is not
             // needed. At dwell 1 the ray orders the pairs (see
-            // `FewerRobots::pair_in_conflict`), so the team's program comes first.
+            // `FewerRobots::pair_in_conflict`), so the team's program comes
+            // first.
             let few_first = world.planner.dwell > 1 && world.robots.len() > 2;
             if few_first {
                 let own = still_own(&guards, &alone, &own_guards);
@@ -488,7 +489,8 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     // between two robots is found on a program half the
                     // size or less. At dwell 1 the pairs the team's Farkas
                     // ray weighs most are tried first (see
-                    // `FewerRobots::pair_in_conflict`); beyond, they were tried above.
+                    // `FewerRobots::pair_in_conflict`); beyond, they were
+                    // tried above.
                     let weights = match &outcome_team {
                         LpOutcome::Infeasible { weights } if world.planner.dwell == 1 => {
                             Some(weights.as_slice())
