@@ -1001,11 +1001,13 @@ impl FewerRobots<'_, '_> {
     /// infeasible on their own (a program over those robots only). No program
     /// is solved when the robots' own solutions of this proposal (`self.alone`)
     /// keep every separation between them ([`convex::separations_kept`]): they
-    /// are a feasible point; nor when the same robots with the same guards
-    /// were found feasible before at this horizon (`self.known`, where a
-    /// feasible answer is kept). The search is the same; cross N = 8 at dwell 4
+    /// are a feasible point. The search is the same; cross N = 8 at dwell 4
     /// solved 1804 programs instead of 2030 (1.80 → 1.72 s, alternating runs
-    /// alone), the fig1-team rows the same programs.
+    /// alone), the fig1-team rows the same programs. Nor is one solved when
+    /// the same robots with the same guards were found feasible before at
+    /// this horizon (`self.known`, where a feasible answer is kept); that
+    /// one changes which recent solutions answer later programs, and with
+    /// them the search (see "Pairs before the team's program" in the README).
     ///
     /// At dwell > 1 the answer is narrowed to the robots that carry the
     /// program's Farkas ray, when they are fewer and confirmed
