@@ -264,6 +264,9 @@ pub enum Purpose {
     CertificateShiftTest,
     /// Loop patterns at every later horizon, and longer loops.
     LoopPattern,
+    /// A remembered certificate's variant, tested before a lone robot's
+    /// proposal is solved ([`crate::analogy`]).
+    Analogy,
 }
 
 impl Purpose {
@@ -282,6 +285,7 @@ impl Purpose {
             Purpose::CertificateShrink => "cert: shrink",
             Purpose::CertificateShiftTest => "cert: shift test",
             Purpose::LoopPattern => "loop pattern",
+            Purpose::Analogy => "analogy",
         }
     }
 }
@@ -1140,6 +1144,16 @@ pub fn guards_infeasible(
     infeasible_weights(world, chosen, free_start, stats).is_some()
 }
 
+/// [`guards_infeasible`] from the robots' own start, counting numerical
+/// trouble as feasible: for a certificate learnt on this test alone.
+pub fn guards_confirmed_infeasible(
+    world: &World,
+    chosen: &[Guard],
+    stats: &mut ConvexStats,
+) -> bool {
+    infeasible_weights(world, chosen, false, stats).is_some_and(|w| !w.is_empty())
+}
+
 /// The robots whose programs are solved to test `chosen`: those a guard
 /// other than a loop closure involves (all robots when only loop closures
 /// are chosen). A robot held only by a loop closure is uncoupled from the
@@ -1955,6 +1969,25 @@ pub fn shift_invariant_pattern(
         return None;
     }
     free_start_weights(world, certificate, stats)?;
+    let first = certificate.iter().map(Guard::time).min()?;
+    Some(certificate.iter().map(|g| g.shifted_back(first)).collect())
+}
+
+/// [`shift_invariant_pattern`], counting numerical trouble as "does not
+/// hold": for a certificate learnt on this test alone, with no proposal's
+/// program behind it.
+pub fn shift_invariant_pattern_confirmed(
+    world: &World,
+    certificate: &[Guard],
+    stats: &mut ConvexStats,
+) -> Option<Vec<Guard>> {
+    if certificate
+        .iter()
+        .any(|g| matches!(g, Guard::LoopClosure { .. }))
+    {
+        return None;
+    }
+    free_start_weights(world, certificate, stats).filter(|w| !w.is_empty())?;
     let first = certificate.iter().map(Guard::time).min()?;
     Some(certificate.iter().map(|g| g.shifted_back(first)).collect())
 }

@@ -63,6 +63,7 @@
 //! parallel, and writes a JUnit report.
 #![warn(missing_docs)]
 
+pub mod analogy;
 pub mod chains;
 pub mod convex;
 pub mod encode;

@@ -27,6 +27,7 @@
 //! that do not depend on the start state are blocked at every time shift
 //! and for every robot of the same dynamics ([`Encoding::add_pattern`]).
 
+use crate::analogy::{self, Analogies};
 use crate::convex::{self, ConvexStats, Guard, LpOutcome, Purpose};
 use crate::encode::{Encoding, SeparationHints};
 use crate::plan::{verify, Plan, RobotPlan};
@@ -69,6 +70,10 @@ pub struct Learnt {
     /// derived from another certificate and tested alone (a longer loop
     /// through a failed lasso's end), which the SAT solver never proposed.
     pub from_proposal: bool,
+    /// Whether it is an earlier certificate with one guard moved to another
+    /// step, confirmed on its own program without a certificate's search
+    /// ([`crate::analogy`]).
+    pub by_analogy: bool,
 }
 
 /// What the search found.
@@ -223,6 +228,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
         learnt: vec![],
         fraction_sum: 0.0,
         size_sum: 0,
+        analogies: Analogies::default(),
     };
     if options.no_symmetry {
         search.enc.forget_symmetries();
@@ -580,6 +586,9 @@ struct Search<'w, 'o> {
     learnt: Vec<Learnt>,
     fraction_sum: f64,
     size_sum: usize,
+    /// A lone robot's recent certificates, whose variants are tried before
+    /// its proposals are solved.
+    analogies: Analogies,
 }
 
 impl Search<'_, '_> {
@@ -646,6 +655,7 @@ impl Search<'_, '_> {
                 guards: cert_guards,
                 shift_invariant,
                 from_proposal: kind != LONGER_LOOP,
+                by_analogy: kind == BY_ANALOGY,
             });
         }
         self.stats.certificates += 1;
@@ -671,7 +681,6 @@ impl Search<'_, '_> {
         let purpose = self.convex.purpose;
         let cert = convex::certificate(world, guards, set, robots, weights, &mut self.convex);
         self.convex.purpose = Purpose::LoopPattern;
-        let mut shift_invariant = false;
         let Some(cert) = cert else {
             // Numerical trouble: block the whole proposal, and stop claiming completeness.
             self.incomplete = true;
@@ -680,30 +689,111 @@ impl Search<'_, '_> {
             self.convex.purpose = purpose;
             return;
         };
-        let cert_guards: Vec<Guard> = cert.set.iter().map(|&g| guards[g]).collect();
-        if let Some(pattern) = cert.pattern {
-            shift_invariant = true;
-            self.stats.shift_invariant_certificates += 1;
-            self.enc.add_pattern(pattern);
+        let kind = if cert.pattern.is_some() {
+            analogy::Kind::AnyShift
+        } else if cert.loop_pattern
+            || convex::loop_pattern_holds(world, &guards_of(guards, &cert.set), &mut self.convex)
+        {
+            analogy::Kind::LoopEnd
         } else {
-            let lits: Vec<_> = cert.set.iter().map(|&g| guard_lits[g].0).collect();
+            analogy::Kind::FromStart
+        };
+        self.learn_confirmed(l, guard_lits, &cert.set, kind, "convex", one_robot);
+        self.convex.purpose = purpose;
+    }
+
+    /// Learns the guards `set` (indices into the proposal `guard_lits`),
+    /// confirmed infeasible as `kind` says: as a pattern at every shift, as
+    /// a lasso's end at every later horizon (with longer loops, for
+    /// `one_robot`), or at its own steps and the earlier copies
+    /// [`Search::block_earlier_copies`] allows. `trace` names where it came
+    /// from in traces.
+    fn learn_confirmed(
+        &mut self,
+        l: usize,
+        guard_lits: &[(varisat::Lit, Guard)],
+        set: &[usize],
+        kind: analogy::Kind,
+        trace: &str,
+        one_robot: bool,
+    ) {
+        let world = self.world;
+        let cert_guards: Vec<Guard> = set.iter().map(|&g| guard_lits[g].1).collect();
+        let shift_invariant = kind != analogy::Kind::FromStart;
+        if kind == analogy::Kind::AnyShift {
+            let first = cert_guards.iter().map(Guard::time).min().unwrap_or(0);
+            self.enc
+                .add_pattern(cert_guards.iter().map(|g| g.shifted_back(first)).collect());
+        } else {
+            let lits: Vec<_> = set.iter().map(|&g| guard_lits[g].0).collect();
             self.enc.block(&lits);
             self.block_earlier_copies(&cert_guards);
-            if cert.loop_pattern
-                || convex::loop_pattern_holds(world, &cert_guards, &mut self.convex)
-            {
-                shift_invariant = true;
-                self.stats.shift_invariant_certificates += 1;
+            if kind == analogy::Kind::LoopEnd {
                 self.enc.add_loop_pattern(cert_guards.clone());
-                // Only the last step may loop under `LoopEnd::LastStep`:
-                // longer loops are never proposed, so learning them buys nothing.
-                if one_robot && world.planner.dwell == 1 && world.planner.loop_end == LoopEnd::Any {
-                    self.learn_longer_loops(l, &cert_guards, guards.len());
-                }
             }
         }
-        self.count_certificate(l, "convex", cert_guards, shift_invariant, guards.len());
+        if shift_invariant {
+            self.stats.shift_invariant_certificates += 1;
+        }
+        // A lone robot's only: in a team the same learnt nothing at dwell 4
+        // and cost time at dwell 1 (see "Certificates by analogy" in the
+        // README).
+        if world.robots.len() == 1 {
+            self.analogies.remember(cert_guards.clone(), l, kind);
+        }
+        self.count_certificate(
+            l,
+            trace,
+            cert_guards.clone(),
+            shift_invariant,
+            guard_lits.len(),
+        );
+        // Only the last step may loop under `LoopEnd::LastStep`: longer
+        // loops are never proposed, so learning them buys nothing.
+        if kind == analogy::Kind::LoopEnd
+            && one_robot
+            && world.planner.dwell == 1
+            && world.planner.loop_end == LoopEnd::Any
+        {
+            self.learn_longer_loops(l, &cert_guards, guard_lits.len());
+        }
+    }
+
+    /// Tries variants of a lone robot's recent certificates within its
+    /// proposal `guard_lits` ([`crate::analogy`]), each on the one program
+    /// its kind needs; learns the first that holds, and says whether one
+    /// did.
+    fn learnt_by_analogy(&mut self, l: usize, guard_lits: &[(varisat::Lit, Guard)]) -> bool {
+        let world = self.world;
+        let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
+        let purpose = self.convex.purpose;
+        let mut learnt = false;
+        for (set, kind) in self.analogies.variants(&guards, l, VARIANTS_TRIED) {
+            self.convex.purpose = Purpose::Analogy;
+            let chosen = guards_of(&guards, &set);
+            let holds = match kind {
+                analogy::Kind::LoopEnd => {
+                    convex::loop_pattern_confirmed(world, &chosen, &mut self.convex)
+                }
+                analogy::Kind::AnyShift => {
+                    convex::shift_invariant_pattern_confirmed(world, &chosen, &mut self.convex)
+                        .is_some()
+                }
+                analogy::Kind::FromStart => {
+                    convex::guards_confirmed_infeasible(world, &chosen, &mut self.convex)
+                }
+            };
+            if !holds {
+                self.analogies.feasible(kind, chosen);
+                continue;
+            }
+            self.convex.purpose = Purpose::LoopPattern;
+            self.learn_confirmed(l, guard_lits, &set, kind, BY_ANALOGY, true);
+            learnt = true;
+            break;
+        }
         self.convex.purpose = purpose;
+        learnt
     }
 
     /// A lone robot's proposal: the plan when its program is feasible,
@@ -827,6 +917,9 @@ impl Search<'_, '_> {
         guard_lits: &[(varisat::Lit, Guard)],
     ) -> Option<convex::Trajectory> {
         let world = self.world;
+        if self.learnt_by_analogy(l, guard_lits) {
+            return None;
+        }
         let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
         let robot = vec![0];
         if l > 1 {
@@ -898,6 +991,21 @@ impl Search<'_, '_> {
         }
     }
 }
+
+/// The guards `set` (indices into `guards`) picks.
+fn guards_of(guards: &[Guard], set: &[usize]) -> Vec<Guard> {
+    set.iter().map(|&g| guards[g]).collect()
+}
+
+/// How many variants of recent certificates are tried on one proposal
+/// before its own programs ([`Search::learnt_by_analogy`]). Programs on
+/// Table I k = 2..7 at dwell 1, all six rows: 17122 without, 12558 with
+/// 2, 11308 with 3, 10638 with 4, 11422 with 5, 11253 with 6, 12239
+/// with 8.
+const VARIANTS_TRIED: usize = 4;
+
+/// The kind of certificate [`Search::learnt_by_analogy`] learns, in traces.
+const BY_ANALOGY: &str = "analogy";
 
 /// The kind of certificate [`Search::learn_longer_loops`] learns, in traces.
 const LONGER_LOOP: &str = "longer-loop";

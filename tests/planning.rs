@@ -720,6 +720,61 @@ fn moved(g: &Guard, from: usize, to: usize, map: &[usize]) -> Guard {
     }
 }
 
+/// `g` `shift` steps later; a loop closure's horizon and loop start move too.
+fn later(g: &Guard, shift: usize) -> Guard {
+    match *g {
+        Guard::LoopClosure { horizon, k } => Guard::LoopClosure {
+            horizon: horizon + shift,
+            k: k + shift,
+        },
+        other => at_step(&other, guard_time(&other) + shift),
+    }
+}
+
+/// `g` at step `to` (a loop closure unchanged).
+fn at_step(g: &Guard, to: usize) -> Guard {
+    let mut g = *g;
+    match &mut g {
+        Guard::InCell { t, .. }
+        | Guard::InHull { t, .. }
+        | Guard::Separation { t, .. }
+        | Guard::Passage { t, .. } => *t = to,
+        Guard::LoopClosure { .. } => {}
+    }
+    g
+}
+
+/// Whether `b` is `a` with exactly one guard (not a loop closure) moved to
+/// another step; a lasso's end (both with a loop closure) may first move
+/// along with the horizon, as a whole.
+fn one_guard_moved(a: &[Guard], b: &[Guard]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let closure = |c: &[Guard]| {
+        c.iter().find_map(|g| match *g {
+            Guard::LoopClosure { horizon, .. } => Some(horizon),
+            _ => None,
+        })
+    };
+    let aligned: Vec<Guard> = match (closure(a), closure(b)) {
+        (Some(ha), Some(hb)) if hb >= ha => a.iter().map(|g| later(g, hb - ha)).collect(),
+        (Some(_), Some(_)) => return false,
+        _ => a.to_vec(),
+    };
+    let gone: Vec<&Guard> = aligned.iter().filter(|g| !b.contains(g)).collect();
+    let new: Vec<&Guard> = b.iter().filter(|g| !aligned.contains(g)).collect();
+    match (gone.as_slice(), new.as_slice()) {
+        ([g], [n]) => {
+            !matches!(g, Guard::LoopClosure { .. })
+                && !matches!(n, Guard::LoopClosure { .. })
+                && guard_time(g) != guard_time(n)
+                && at_step(g, 0) == at_step(n, 0)
+        }
+        _ => false,
+    }
+}
+
 /// Robot renamings onto robots with the same dynamics and bounds.
 fn renamings(world: &World, guards: &[Guard]) -> Vec<Vec<usize>> {
     let n = world.robots.len();
@@ -842,44 +897,7 @@ fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
             // About the lasso's end: it must hold at later horizons, with
             // every step and the loop moved along.
             for shift in 1..=3 {
-                let variant: Vec<Guard> = guards
-                    .iter()
-                    .map(|g| match *g {
-                        Guard::InCell { robot, t, cell } => Guard::InCell {
-                            robot,
-                            t: t + shift,
-                            cell,
-                        },
-                        Guard::InHull { robot, t, hull } => Guard::InHull {
-                            robot,
-                            t: t + shift,
-                            hull,
-                        },
-                        Guard::Passage { robot, t, from, to } => Guard::Passage {
-                            robot,
-                            t: t + shift,
-                            from,
-                            to,
-                        },
-                        Guard::Separation {
-                            a,
-                            b,
-                            t,
-                            axis,
-                            positive,
-                        } => Guard::Separation {
-                            a,
-                            b,
-                            t: t + shift,
-                            axis,
-                            positive,
-                        },
-                        Guard::LoopClosure { horizon, k } => Guard::LoopClosure {
-                            horizon: horizon + shift,
-                            k: k + shift,
-                        },
-                    })
-                    .collect();
+                let variant: Vec<Guard> = guards.iter().map(|g| later(g, shift)).collect();
                 assert!(
                     guards_infeasible(&world, &variant, false, &mut Default::default()),
                     "{file}: end-anchored certificate {n} {guards:?} is feasible as {variant:?}"
@@ -953,6 +971,23 @@ fn certificates_are_sound_fig1_reach_avoid() {
         longer += 1;
     }
     assert!(longer > 0, "no lasso's end was learnt with longer loops");
+    // Certificates by analogy (checked sound above like the others): each
+    // is one learnt before it with one guard moved to another step.
+    let mut by_analogy = 0;
+    for (n, learnt) in solved.learnt.iter().enumerate() {
+        if !learnt.by_analogy {
+            continue;
+        }
+        assert!(
+            solved.learnt[..n]
+                .iter()
+                .any(|o| one_guard_moved(&o.guards, &learnt.guards)),
+            "certificate {n} by analogy, {:?}, moves no earlier one's guard",
+            learnt.guards
+        );
+        by_analogy += 1;
+    }
+    assert!(by_analogy > 0, "no certificate was learnt by analogy");
 }
 
 /// A lone robot's proposals are relaxed where ψ does not need their cells
