@@ -54,7 +54,7 @@ pub struct Analogies {
 /// How many recent certificates are kept as templates: matching is a few
 /// hash lookups per guard, and older certificates are rarely the ones the
 /// next proposals vary.
-const TEMPLATES_KEPT: usize = 256;
+pub const TEMPLATES_KEPT: usize = 256;
 
 impl Analogies {
     /// Keeps `guards`, a certificate of `kind` learnt at `horizon`, as a
