@@ -11,9 +11,12 @@
 //! another step). That variant is tested on the one program that confirms
 //! its kind of certificate ([`Kind`]); when it holds, it is learnt at once,
 //! and neither the proposal's programs nor a certificate's search is
-//! needed. When it does not, one program is lost and the search goes on as
-//! before. The answer cannot change: every certificate learnt is
-//! confirmed infeasible by its own program, as a searched one is.
+//! needed. When it does not, one program is lost (and the variant is not
+//! tested again), and the search goes on as before. The answer cannot
+//! change: every certificate learnt is confirmed infeasible by its own
+//! program, as a searched one is; the search's path does change. What it
+//! buys is measured in the README, "Certificates by analogy": about 40 %
+//! fewer programs on Table I at dwell 1.
 
 use crate::convex::Guard;
 use std::collections::{HashMap, HashSet, VecDeque};
@@ -47,13 +50,14 @@ pub struct Analogies {
     /// Variants whose test found them feasible, with the kind tested. A
     /// test depends on these alone, so it is not repeated (a proposal
     /// relaxed and then not, or the next proposal, often meets the same
-    /// variant).
+    /// variant). Kept for the whole search: one per failed test, a few
+    /// thousand on the longest Table I rows.
     feasible: HashSet<(Kind, Vec<Guard>)>,
 }
 
 /// How many recent certificates are kept as templates: matching is a few
 /// hash lookups per guard, and older certificates are rarely the ones the
-/// next proposals vary.
+/// next proposals vary. Not tuned.
 pub const TEMPLATES_KEPT: usize = 256;
 
 impl Analogies {
@@ -81,8 +85,9 @@ impl Analogies {
     /// kind its test must confirm. A template is used when the proposal
     /// holds all its guards but one, and that one has a like guard in the
     /// proposal at another step; the nearest such step is taken (the
-    /// earlier on a tie), unless it was found feasible before. Loop closures are not moved: other loop starts
-    /// are learnt with the lasso's end ([`crate::smc`]'s longer loops).
+    /// earlier on a tie), unless that variant was found feasible before.
+    /// Loop closures are not moved: other loop starts are learnt with the
+    /// lasso's end ([`crate::smc`]'s longer loops).
     pub fn variants(&self, proposal: &[Guard], l: usize, most: usize) -> Vec<(Vec<usize>, Kind)> {
         let index: HashMap<Guard, usize> =
             proposal.iter().enumerate().map(|(i, &g)| (g, i)).collect();
