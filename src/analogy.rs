@@ -56,9 +56,10 @@ pub struct Analogies {
 }
 
 /// How many recent certificates are kept as templates: matching is a few
-/// hash lookups per guard, and older certificates are rarely the ones the
-/// next proposals vary. Not tuned.
-pub const TEMPLATES_KEPT: usize = 256;
+/// hash lookups per guard of each. Programs on Table I k = 2..8 at dwell
+/// 1: 28430 with 64 kept, 20963 with 256, 19842 with 1024, 19837 with
+/// 4096 (k = 8 learns about 1300 certificates from proposals).
+pub const TEMPLATES_KEPT: usize = 1024;
 
 impl Analogies {
     /// Keeps `guards`, a certificate of `kind` learnt at `horizon`, as a

@@ -1973,23 +1973,18 @@ pub fn shift_invariant_pattern(
     Some(certificate.iter().map(|g| g.shifted_back(first)).collect())
 }
 
-/// [`shift_invariant_pattern`], counting numerical trouble as "does not
-/// hold": for a certificate learnt on this test alone, with no proposal's
-/// program behind it.
+/// Whether [`shift_invariant_pattern`] holds, counting numerical trouble
+/// as "does not hold": for a certificate learnt on this test alone, with
+/// no proposal's program behind it.
 pub fn shift_invariant_pattern_confirmed(
     world: &World,
     certificate: &[Guard],
     stats: &mut ConvexStats,
-) -> Option<Vec<Guard>> {
-    if certificate
+) -> bool {
+    let has_loop = certificate
         .iter()
-        .any(|g| matches!(g, Guard::LoopClosure { .. }))
-    {
-        return None;
-    }
-    free_start_weights(world, certificate, stats).filter(|w| !w.is_empty())?;
-    let first = certificate.iter().map(Guard::time).min()?;
-    Some(certificate.iter().map(|g| g.shifted_back(first)).collect())
+        .any(|g| matches!(g, Guard::LoopClosure { .. }));
+    !has_loop && free_start_weights(world, certificate, stats).is_some_and(|w| !w.is_empty())
 }
 
 /// The test of [`shift_invariant_pattern`] with its evidence: `None` when

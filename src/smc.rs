@@ -777,7 +777,6 @@ impl Search<'_, '_> {
                 }
                 analogy::Kind::AnyShift => {
                     convex::shift_invariant_pattern_confirmed(world, &chosen, &mut self.convex)
-                        .is_some()
                 }
                 analogy::Kind::FromStart => {
                     convex::guards_confirmed_infeasible(world, &chosen, &mut self.convex)
