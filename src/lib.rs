@@ -7,7 +7,8 @@
 //! convex constraints |\[P,L\]|_C; with [`symmetry`], the world's symmetries
 //! under which it learns each pattern's images) → [`convex`] (clarabel programs and
 //! infeasibility certificates; with [`relax`], a lone robot's proposal relaxed
-//! where ψ does not need its cells) → [`smc`] (the SAT/convex loop and the
+//! where ψ does not need its cells, and [`analogy`], its recent certificates
+//! moved onto its next proposals) → [`smc`] (the SAT/convex loop and the
 //! horizon search) → [`plan`](mod@plan) (the returned lasso and its independent
 //! re-check). Execution and judgement follow: [`sim`] (the plan executed in
 //! rigid-body physics, every physics step checked) →

@@ -909,7 +909,9 @@ impl Search<'_, '_> {
     /// the whole proposal's program (the longest) is not needed, the
     /// certificate's search starting from this one. The same certificates
     /// with fewer programs: Table I at dwell 4 4051 → 3857, k = 5 at dwell
-    /// 1 11157 → 10481, Table II at dwell 1 10164 → 9564.
+    /// 1 11157 → 10481, Table II at dwell 1 10164 → 9564. Before either,
+    /// variants of recent certificates are tried on their own programs
+    /// ([`Search::learnt_by_analogy`]).
     fn solve_alone(
         &mut self,
         l: usize,
