@@ -8,7 +8,8 @@
 //! recent certificate that the proposal meets in all guards but one is
 //! moved onto the proposal: the missing guard is replaced by the
 //! proposal's nearest like guard (same robot and cell, hull or passage, at
-//! another step). That variant is tested on the one program that confirms
+//! another step; or the proposal's own loop start for a loop closure).
+//! That variant is tested on the one program that confirms
 //! its kind of certificate ([`Kind`]); when it holds, it is learnt at once,
 //! and neither the proposal's programs nor a certificate's search is
 //! needed. When it does not, one program is lost (and the variant is not
@@ -87,8 +88,7 @@ impl Analogies {
     /// holds all its guards but one, and that one has a like guard in the
     /// proposal at another step; the nearest such step is taken (the
     /// earlier on a tie), unless that variant was found feasible before.
-    /// Loop closures are not moved: other loop starts are learnt with the
-    /// lasso's end ([`crate::smc`]'s longer loops).
+    /// A loop closure moves to the proposal's loop start.
     pub fn variants(&self, proposal: &[Guard], l: usize, most: usize) -> Vec<(Vec<usize>, Kind)> {
         let index: HashMap<Guard, usize> =
             proposal.iter().enumerate().map(|(i, &g)| (g, i)).collect();
@@ -159,8 +159,15 @@ fn variant_within(
     Some(set)
 }
 
-/// Whether two guards are the same constraint at possibly different steps
-/// (loop closures never are: their loop starts are not moved).
+/// Whether two guards are the same constraint at possibly different steps;
+/// two loop closures of one horizon are, whatever their loop starts. A
+/// failed lasso's end is often proposed again with another loop start:
+/// in a trace of Table I k = 8 at dwell 1, the 1281 certificates of
+/// horizon 46 had 452 distinct guard sets besides their loop closures.
+/// Moving the loop start here, only where a proposal meets it, replaced
+/// learning up to eight longer loops with each failed lasso's end (one
+/// program each, most never proposed): Table I at dwell 1, k = 2..8,
+/// 19842 → 14381 programs (see "Loop starts by analogy" in the README).
 fn like(a: &Guard, b: &Guard) -> bool {
     use Guard::*;
     match (*a, *b) {
@@ -202,6 +209,7 @@ fn like(a: &Guard, b: &Guard) -> bool {
                 ..
             },
         ) => r1 == r2 && f1 == f2 && t1 == t2,
+        (LoopClosure { horizon: h1, .. }, LoopClosure { horizon: h2, .. }) => h1 == h2,
         _ => false,
     }
 }
@@ -263,6 +271,22 @@ mod tests {
             a.variants(&proposal, 12, 1),
             vec![(vec![0, 1], Kind::FromStart)]
         );
+    }
+
+    #[test]
+    fn a_loop_closure_moves_to_the_proposals_loop_start() {
+        let mut a = Analogies::default();
+        a.remember(vec![cell(8, 7), closure(10)], 10, Kind::LoopEnd);
+        let late_loop = Guard::LoopClosure { horizon: 10, k: 6 };
+        let proposal = [cell(3, 1), cell(8, 7), late_loop];
+        assert_eq!(
+            a.variants(&proposal, 10, 4),
+            vec![(vec![1, 2], Kind::LoopEnd)]
+        );
+        // At another horizon the template's end moves along first: cell 7
+        // at step 10 with the closure at 12, then to the loop start 3.
+        let at_12 = [cell(10, 7), Guard::LoopClosure { horizon: 12, k: 3 }];
+        assert_eq!(a.variants(&at_12, 12, 4), vec![(vec![0, 1], Kind::LoopEnd)]);
     }
 
     #[test]

@@ -262,7 +262,7 @@ pub enum Purpose {
     CertificateShrink,
     /// The free-start test that makes a certificate shift-invariant.
     CertificateShiftTest,
-    /// Loop patterns at every later horizon, and longer loops.
+    /// Loop patterns at every later horizon.
     LoopPattern,
     /// A remembered certificate's variant, tested before a lone robot's
     /// proposal is solved ([`crate::analogy`]).

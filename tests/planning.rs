@@ -8,8 +8,8 @@
 //!   passes `smcplan::plan::verify` and this file's evaluator.
 //! - Certificates are sound: every learnt certificate is infeasible when
 //!   re-solved alone, and a shift-invariant one at the other time shifts and
-//!   for the other robots it is blocked for as well; a failed lasso's end
-//!   is learnt with longer loops through it too.
+//!   for the other robots it is blocked for as well; one learnt by analogy
+//!   is an earlier one with one guard (or its loop start) moved.
 
 use nalgebra::DVector;
 use proptest::prelude::*;
@@ -744,12 +744,13 @@ fn at_step(g: &Guard, to: usize) -> Guard {
     g
 }
 
-/// Whether `b` is `a` with exactly one guard (not a loop closure) moved to
-/// another step; a lasso's end (both with a loop closure) may first move
+/// The guard of `a` that `b` moves and where to, when `b` is `a` with
+/// exactly one guard moved to another step, or its loop closure to another
+/// loop start; a lasso's end (both with a loop closure) may first move
 /// along with the horizon, as a whole.
-fn one_guard_moved(a: &[Guard], b: &[Guard]) -> bool {
+fn moved_guard(a: &[Guard], b: &[Guard]) -> Option<(Guard, Guard)> {
     if a.len() != b.len() {
-        return false;
+        return None;
     }
     let closure = |c: &[Guard]| {
         c.iter().find_map(|g| match *g {
@@ -759,20 +760,22 @@ fn one_guard_moved(a: &[Guard], b: &[Guard]) -> bool {
     };
     let aligned: Vec<Guard> = match (closure(a), closure(b)) {
         (Some(ha), Some(hb)) if hb >= ha => a.iter().map(|g| later(g, hb - ha)).collect(),
-        (Some(_), Some(_)) => return false,
+        (Some(_), Some(_)) => return None,
         _ => a.to_vec(),
     };
     let gone: Vec<&Guard> = aligned.iter().filter(|g| !b.contains(g)).collect();
     let new: Vec<&Guard> = b.iter().filter(|g| !aligned.contains(g)).collect();
-    match (gone.as_slice(), new.as_slice()) {
-        ([g], [n]) => {
-            !matches!(g, Guard::LoopClosure { .. })
-                && !matches!(n, Guard::LoopClosure { .. })
-                && guard_time(g) != guard_time(n)
-                && at_step(g, 0) == at_step(n, 0)
+    let (&[&g], &[&n]) = (gone.as_slice(), new.as_slice()) else {
+        return None;
+    };
+    let moved = match (g, n) {
+        (Guard::LoopClosure { horizon: hg, k: kg }, Guard::LoopClosure { horizon: hn, k: kn }) => {
+            hg == hn && kg != kn
         }
-        _ => false,
-    }
+        (Guard::LoopClosure { .. }, _) | (_, Guard::LoopClosure { .. }) => false,
+        _ => guard_time(&g) != guard_time(&n) && at_step(&g, 0) == at_step(&n, 0),
+    };
+    moved.then_some((g, n))
 }
 
 /// Robot renamings onto robots with the same dynamics and bounds.
@@ -932,62 +935,42 @@ fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
     solved
 }
 
-/// Also: a lasso's end that failed is learnt with longer loops through it
-/// (the same guards, the loop starting earlier), and those are checked
-/// like every other certificate above.
+/// Also: the certificates learnt by analogy, some of them with the loop
+/// start moved, are each an earlier one with one guard moved.
 #[test]
 fn certificates_are_sound_fig1_reach_avoid() {
     let solved =
         certificates_of_world_are_sound("fig1-reach-avoid.toml", load("fig1-reach-avoid.toml"));
-    // Each longer loop extends a run of loop starts down from a lasso's
-    // end that a proposal failed on: the same guards, a later loop start.
-    let mut longer = 0;
-    for learnt in solved.learnt.iter().filter(|l| !l.from_proposal) {
-        let loop_start = |guards: &[Guard]| {
-            guards.iter().find_map(|g| match *g {
-                Guard::LoopClosure { horizon, k } => Some((horizon, k)),
-                _ => None,
-            })
-        };
-        let Some((horizon, k)) = loop_start(&learnt.guards) else {
-            panic!("a certificate not from a proposal without a loop: {learnt:?}");
-        };
-        let same_end = |other: &[Guard]| {
-            other.len() == learnt.guards.len()
-                && other
-                    .iter()
-                    .zip(&learnt.guards)
-                    .all(|(a, b)| matches!(a, Guard::LoopClosure { .. }) || a == b)
-        };
-        let origin = solved.learnt.iter().any(|o| {
-            o.from_proposal
-                && same_end(&o.guards)
-                && loop_start(&o.guards).is_some_and(|(h, ko)| h == horizon && ko > k)
-        });
-        assert!(
-            origin,
-            "longer loop {learnt:?} has no failed lasso's end it extends"
-        );
-        longer += 1;
-    }
-    assert!(longer > 0, "no lasso's end was learnt with longer loops");
     // Certificates by analogy (checked sound above like the others): each
-    // is one learnt before it with one guard moved to another step.
-    let mut by_analogy = 0;
+    // is one learnt before it with one guard moved to another step, or its
+    // loop start moved.
+    let (mut by_analogy, mut loop_moved) = (0, 0);
     for (n, learnt) in solved.learnt.iter().enumerate() {
         if !learnt.by_analogy {
             continue;
         }
+        let moves: Vec<(Guard, Guard)> = solved.learnt[..n]
+            .iter()
+            .filter_map(|o| moved_guard(&o.guards, &learnt.guards))
+            .collect();
         assert!(
-            solved.learnt[..n]
-                .iter()
-                .any(|o| one_guard_moved(&o.guards, &learnt.guards)),
+            !moves.is_empty(),
             "certificate {n} by analogy, {:?}, moves no earlier one's guard",
             learnt.guards
         );
         by_analogy += 1;
+        if moves
+            .iter()
+            .any(|(g, _)| matches!(g, Guard::LoopClosure { .. }))
+        {
+            loop_moved += 1;
+        }
     }
     assert!(by_analogy > 0, "no certificate was learnt by analogy");
+    assert!(
+        loop_moved > 0,
+        "no certificate by analogy moved a loop start"
+    );
 }
 
 /// A lone robot's proposals are relaxed where ψ does not need their cells
