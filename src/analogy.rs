@@ -165,9 +165,10 @@ fn variant_within(
 /// in a trace of Table I k = 8 at dwell 1, the 1281 certificates of
 /// horizon 46 had 452 distinct guard sets besides their loop closures.
 /// Moving the loop start here, only where a proposal meets it, replaced
-/// learning up to eight longer loops with each failed lasso's end (one
-/// program each, most never proposed): Table I at dwell 1, k = 2..8,
-/// 19842 → 14381 programs (see "Loop starts by analogy" in the README).
+/// learning up to eight longer loops with each failed lasso's end of a
+/// lone robot (one program each, most never proposed): Table I at dwell
+/// 1, k = 2..8, 19842 → 14381 programs (see "Loop starts by analogy" in
+/// the README).
 fn like(a: &Guard, b: &Guard) -> bool {
     use Guard::*;
     match (*a, *b) {

@@ -504,6 +504,25 @@ impl<'w> Encoding<'w> {
         }
     }
 
+    /// As [`Self::add_loop_pattern`], and blocked at its own horizon too
+    /// where it fits there: for a pattern proven only from a free start
+    /// after the run-in, not on a proposal of this horizon.
+    pub fn add_free_loop_pattern(&mut self, pattern: Vec<Guard>) {
+        let Some(horizon) = pattern.iter().find_map(|g| match *g {
+            Guard::LoopClosure { horizon, .. } => Some(horizon),
+            _ => None,
+        }) else {
+            return;
+        };
+        let from = self.loop_patterns.len();
+        self.add_loop_pattern(pattern);
+        // Its images are blocked at this horizon already; the pattern itself
+        // is not, having been learnt on no proposal.
+        if from < self.loop_patterns.len() {
+            self.block_loop_pattern(from, horizon);
+        }
+    }
+
     /// Blocks loop pattern `p` moved to end at `horizon` (at or after its
     /// own), if it fits there.
     fn block_loop_pattern(&mut self, p: usize, horizon: usize) {

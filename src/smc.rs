@@ -66,6 +66,10 @@ pub struct Learnt {
     pub guards: Vec<Guard>,
     /// Whether it was found infeasible from any start state, and so blocked at every time shift.
     pub shift_invariant: bool,
+    /// Whether it was taken apart from a failed proposal; false for one
+    /// derived from another certificate and tested alone (a longer loop
+    /// through a failed lasso's end), which the SAT solver never proposed.
+    pub from_proposal: bool,
     /// Whether it is an earlier certificate with one guard moved to another
     /// step, confirmed on its own program without a certificate's search
     /// ([`crate::analogy`]).
@@ -650,6 +654,7 @@ impl Search<'_, '_> {
             self.learnt.push(Learnt {
                 guards: cert_guards,
                 shift_invariant,
+                from_proposal: kind != LONGER_LOOP,
                 by_analogy: kind == BY_ANALOGY,
             });
         }
@@ -672,6 +677,7 @@ impl Search<'_, '_> {
         weights: Option<&[f64]>,
     ) {
         let world = self.world;
+        let one_robot = robots.len() == 1;
         let purpose = self.convex.purpose;
         let cert = convex::certificate(world, guards, set, robots, weights, &mut self.convex);
         self.convex.purpose = Purpose::LoopPattern;
@@ -692,15 +698,16 @@ impl Search<'_, '_> {
         } else {
             analogy::Kind::FromStart
         };
-        self.learn_confirmed(l, guard_lits, &cert.set, kind, "convex");
+        self.learn_confirmed(l, guard_lits, &cert.set, kind, "convex", one_robot);
         self.convex.purpose = purpose;
     }
 
     /// Learns the guards `set` (indices into the proposal `guard_lits`),
     /// confirmed infeasible as `kind` says: as a pattern at every shift, as
-    /// a lasso's end at every later horizon, or at its own steps and the
-    /// earlier copies [`Search::block_earlier_copies`] allows. `trace` names
-    /// where it came from in traces.
+    /// a lasso's end at every later horizon (with longer loops, for
+    /// `one_robot` in a team), or at its own steps and the earlier copies
+    /// [`Search::block_earlier_copies`] allows. `trace` names where it came
+    /// from in traces.
     fn learn_confirmed(
         &mut self,
         l: usize,
@@ -708,6 +715,7 @@ impl Search<'_, '_> {
         set: &[usize],
         kind: analogy::Kind,
         trace: &str,
+        one_robot: bool,
     ) {
         let world = self.world;
         let cert_guards: Vec<Guard> = set.iter().map(|&g| guard_lits[g].1).collect();
@@ -740,6 +748,17 @@ impl Search<'_, '_> {
             shift_invariant,
             guard_lits.len(),
         );
+        // Only the last step may loop under `LoopEnd::LastStep`: longer
+        // loops are never proposed, so learning them buys nothing. A lone
+        // robot's other loop starts are learnt by analogy, when proposed.
+        if kind == analogy::Kind::LoopEnd
+            && one_robot
+            && world.robots.len() > 1
+            && world.planner.dwell == 1
+            && world.planner.loop_end == LoopEnd::Any
+        {
+            self.learn_longer_loops(l, &cert_guards, guard_lits.len());
+        }
     }
 
     /// Tries variants of a lone robot's recent certificates within its
@@ -770,7 +789,7 @@ impl Search<'_, '_> {
                 continue;
             }
             self.convex.purpose = Purpose::LoopPattern;
-            self.learn_confirmed(l, guard_lits, &set, kind, BY_ANALOGY);
+            self.learn_confirmed(l, guard_lits, &set, kind, BY_ANALOGY, true);
             learnt = true;
             break;
         }
@@ -855,8 +874,8 @@ impl Search<'_, '_> {
     /// relaxed, Table I 1358 → 1131 (k = 10 461 → 207, the other rows 0 to
     /// 16 % more) and Table II 468 → 477. With any loop it loses (Table I
     /// k = 5 at dwell 1: 2159 → 5234): there the certificates about the
-    /// lasso's end are learnt as patterns for every later horizon (and, in
-    /// that build, with longer loops), which this one is not.
+    /// lasso's end are learnt as patterns for every later horizon and for
+    /// longer loops, which this one is not.
     fn refuted_before_the_end(
         &mut self,
         l: usize,
@@ -938,6 +957,48 @@ impl Search<'_, '_> {
             }
         }
     }
+
+    /// After one robot's lasso's end in a team fails as a loop pattern with
+    /// loop start k, the same end with the loop starting at k − 1, k − 2, …,
+    /// each tried on the
+    /// loop pattern's own short program (from a free start after the
+    /// run-in) and learnt while it fails, up to [`LONGER_LOOPS_TRIED`]. The
+    /// SAT solver is asked for the shortest loop first, so it proposes these
+    /// next, one iteration each: in a trace of Table I k = 5 at dwell 1,
+    /// 176 of the 261 loop certificates repeated another's end with another
+    /// loop start. Each one learnt is counted as a certificate
+    /// (`Learnt::from_proposal` false). For a lone robot, moving a failed
+    /// lasso's end to the loop start a proposal has
+    /// ([`crate::analogy`]) solves fewer programs (Table I at dwell 1,
+    /// k = 2..8: 19842 → 14381); in teams, where the analogies are off,
+    /// dropping these cost cross at dwell 1 175.9 → 208.8 s over three
+    /// robot orders (see "Loop starts by analogy" in the README).
+    fn learn_longer_loops(&mut self, l: usize, cert: &[Guard], proposal_len: usize) {
+        let Some(k) = cert.iter().find_map(|g| match *g {
+            Guard::LoopClosure { k, .. } => Some(k),
+            _ => None,
+        }) else {
+            return;
+        };
+        for earlier in (1..k).rev().take(LONGER_LOOPS_TRIED) {
+            let longer: Vec<Guard> = cert
+                .iter()
+                .map(|g| match *g {
+                    Guard::LoopClosure { horizon, .. } => Guard::LoopClosure {
+                        horizon,
+                        k: earlier,
+                    },
+                    other => other,
+                })
+                .collect();
+            if !convex::loop_pattern_confirmed(self.world, &longer, &mut self.convex) {
+                return;
+            }
+            self.stats.shift_invariant_certificates += 1;
+            self.enc.add_free_loop_pattern(longer.clone());
+            self.count_certificate(l, LONGER_LOOP, longer, true, proposal_len);
+        }
+    }
 }
 
 /// The guards `set` (indices into `guards`) picks.
@@ -947,13 +1008,20 @@ fn guards_of(guards: &[Guard], set: &[usize]) -> Vec<Guard> {
 
 /// How many variants of recent certificates are tried on one proposal
 /// before its own programs ([`Search::learnt_by_analogy`]). Programs on
-/// Table I k = 2..7 at dwell 1, all six rows: 17122 without, 12558 with
-/// 2, 11308 with 3, 10638 with 4, 11422 with 5, 11253 with 6, 12239
-/// with 8.
-const VARIANTS_TRIED: usize = 4;
+/// Table I k = 2..7 at dwell 1, all six rows, before loop closures were
+/// moved: 17122 without, 12558 with 2, 11308 with 3, 10638 with 4, 11422
+/// with 5, 11253 with 6, 12239 with 8. With loop closures moved, on k =
+/// 2..8: 14845 with 2, 14810 with 3, 14381 with 4, 13697 with 6, 13287
+/// with 8, 13568 with 12 or 16 (k = 9: 8948 → 8488 from 4 to 8; Table I
+/// at dwell 4 the same 2588, Table II 5161 → 5168 at dwell 1 and 605 →
+/// 606 at dwell 4).
+const VARIANTS_TRIED: usize = 8;
 
 /// The kind of certificate [`Search::learnt_by_analogy`] learns, in traces.
 const BY_ANALOGY: &str = "analogy";
+
+/// The kind of certificate [`Search::learn_longer_loops`] learns, in traces.
+const LONGER_LOOP: &str = "longer-loop";
 
 /// Sets of robots with their guards, own and between them, whose
 /// program was found feasible at the current horizon.
@@ -1112,6 +1180,11 @@ fn own_guard_indices(guards: &[Guard], i: usize) -> Vec<usize> {
         .filter(|&g| !matches!(guards[g], Guard::Separation { .. }) && guards[g].involves(i))
         .collect()
 }
+
+/// How many longer loops through a failed lasso's end are tried
+/// ([`Search::learn_longer_loops`]); each costs one short program, and the
+/// first that is feasible ends the run. Not tuned.
+const LONGER_LOOPS_TRIED: usize = 8;
 
 /// How many of a failed team proposal's longest separation chains
 /// ([`crate::chains::chain_robot_sets`]) are tried as the robots in

@@ -9,7 +9,8 @@
 //! - Certificates are sound: every learnt certificate is infeasible when
 //!   re-solved alone, and a shift-invariant one at the other time shifts and
 //!   for the other robots it is blocked for as well; one learnt by analogy
-//!   is an earlier one with one guard (or its loop start) moved.
+//!   is an earlier one with one guard (or its loop start) moved; in a
+//!   team, a failed lasso's end is learnt with longer loops through it.
 
 use nalgebra::DVector;
 use proptest::prelude::*;
@@ -823,13 +824,8 @@ fn renamings(world: &World, guards: &[Guard]) -> Vec<Vec<usize>> {
     maps
 }
 
-/// Plans `file` recording certificates and checks each one.
-fn certificates_are_sound(file: &str) {
-    certificates_of_world_are_sound(file, load(file));
-}
-
-/// The same for a world derived from a file (`file` names it in messages);
-/// returns the plan, with its certificates.
+/// Plans `world` (`file` names it in messages) recording certificates and
+/// checks each one; returns the plan, with its certificates.
 fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
     let options = PlanOptions {
         record_certificates: true,
@@ -936,7 +932,8 @@ fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
 }
 
 /// Also: the certificates learnt by analogy, some of them with the loop
-/// start moved, are each an earlier one with one guard moved.
+/// start moved, are each an earlier one with one guard moved; a lone
+/// robot learns no longer loops (its loop starts move by analogy).
 #[test]
 fn certificates_are_sound_fig1_reach_avoid() {
     let solved =
@@ -971,6 +968,7 @@ fn certificates_are_sound_fig1_reach_avoid() {
         loop_moved > 0,
         "no certificate by analogy moved a loop start"
     );
+    assert_eq!(longer_loops_extend_failed_ends(&solved), 0);
 }
 
 /// A lone robot's proposals are relaxed where ψ does not need their cells
@@ -1043,9 +1041,52 @@ fn certificates_are_sound_fig1_reach_avoid_dwell_4() {
     );
 }
 
+/// Also: in a team at dwell 1, one robot's lasso's end that failed is
+/// learnt with longer loops through it (the same guards, the loop starting
+/// earlier), and those are checked like every other certificate.
 #[test]
 fn certificates_are_sound_cross_2() {
-    certificates_are_sound("cross-2.toml");
+    let solved = certificates_of_world_are_sound("cross-2.toml", load("cross-2.toml"));
+    assert!(
+        longer_loops_extend_failed_ends(&solved) > 0,
+        "no lasso's end was learnt with longer loops"
+    );
+}
+
+/// How many longer loops `solved` learnt, checking that each extends a run
+/// of loop starts down from a lasso's end that a proposal failed on: the
+/// same guards, a later loop start.
+fn longer_loops_extend_failed_ends(solved: &Solved) -> usize {
+    let mut longer = 0;
+    for learnt in solved.learnt.iter().filter(|l| !l.from_proposal) {
+        let loop_start = |guards: &[Guard]| {
+            guards.iter().find_map(|g| match *g {
+                Guard::LoopClosure { horizon, k } => Some((horizon, k)),
+                _ => None,
+            })
+        };
+        let Some((horizon, k)) = loop_start(&learnt.guards) else {
+            panic!("a certificate not from a proposal without a loop: {learnt:?}");
+        };
+        let same_end = |other: &[Guard]| {
+            other.len() == learnt.guards.len()
+                && other
+                    .iter()
+                    .zip(&learnt.guards)
+                    .all(|(a, b)| matches!(a, Guard::LoopClosure { .. }) || a == b)
+        };
+        let origin = solved.learnt.iter().any(|o| {
+            o.from_proposal
+                && same_end(&o.guards)
+                && loop_start(&o.guards).is_some_and(|(h, ko)| h == horizon && ko > k)
+        });
+        assert!(
+            origin,
+            "longer loop {learnt:?} has no failed lasso's end it extends"
+        );
+        longer += 1;
+    }
+    longer
 }
 
 /// The search is the same on every run: the same proposals, certificates and
