@@ -1,4 +1,5 @@
-//! Certificates by analogy, for a lone robot.
+//! Certificates by analogy, for one robot: a lone robot's certificates,
+//! and in a team each robot's own lasso's ends.
 //!
 //! A lone robot's failing proposals often differ from one already refuted
 //! in the time of a single guard: the goal entered a step later, the same
@@ -17,7 +18,9 @@
 //! change: every certificate learnt is confirmed infeasible by its own
 //! program, as a searched one is; the search's path does change. What it
 //! buys is measured in the README, "Certificates by analogy": about 40 %
-//! fewer programs on Table I at dwell 1.
+//! fewer programs on Table I at dwell 1; and "Loop starts by analogy",
+//! where loop closures move too, and teams use it for one robot's
+//! lasso's ends.
 
 use crate::convex::Guard;
 use std::collections::{HashMap, HashSet, VecDeque};

@@ -337,6 +337,14 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                         *solution = Some(traj.clone());
                         continue;
                     }
+                    // This robot's recent lasso's ends moved onto its part
+                    // of the proposal ([`Search::learnt_by_analogy`]).
+                    let own_guard_lits: Vec<(varisat::Lit, Guard)> =
+                        own.iter().map(|&g| guard_lits[g]).collect();
+                    if search.learnt_by_analogy(l, &own_guard_lits) {
+                        blocked = true;
+                        continue;
+                    }
                     let query = convex::Query {
                         horizon: l,
                         robots: &[i],
@@ -586,8 +594,9 @@ struct Search<'w, 'o> {
     learnt: Vec<Learnt>,
     fraction_sum: f64,
     size_sum: usize,
-    /// A lone robot's recent certificates, whose variants are tried before
-    /// its proposals are solved.
+    /// One robot's recent certificates (in a team, its lasso's ends),
+    /// whose variants are tried before its proposals (or its part of a
+    /// team's) are solved.
     analogies: Analogies,
 }
 
@@ -735,10 +744,12 @@ impl Search<'_, '_> {
         if shift_invariant {
             self.stats.shift_invariant_certificates += 1;
         }
-        // A lone robot's only: in a team the same learnt nothing at dwell 4
-        // and cost time at dwell 1 (see "Certificates by analogy" in the
-        // README).
-        if world.robots.len() == 1 {
+        // In a team, only one robot's lasso's ends: all of one robot's
+        // certificates learnt nothing at dwell 4 and cost the larger teams
+        // time at dwell 1 (see "Certificates by analogy" in the README),
+        // its lasso's ends alone took cross at dwell 1 from 180.4 to 164.9 s
+        // (see "Loop starts by analogy").
+        if one_robot && (world.robots.len() == 1 || kind == analogy::Kind::LoopEnd) {
             self.analogies.remember(cert_guards.clone(), l, kind);
         }
         self.count_certificate(
@@ -761,10 +772,10 @@ impl Search<'_, '_> {
         }
     }
 
-    /// Tries variants of a lone robot's recent certificates within its
-    /// proposal `guard_lits` ([`crate::analogy`]), each on the one program
-    /// its kind needs; learns the first that holds, and says whether one
-    /// did.
+    /// Tries variants of one robot's recent certificates within its
+    /// proposal `guard_lits` (a lone robot's, or one robot's own guards of
+    /// a team's; [`crate::analogy`]), each on the one program its kind
+    /// needs; learns the first that holds, and says whether one did.
     fn learnt_by_analogy(&mut self, l: usize, guard_lits: &[(varisat::Lit, Guard)]) -> bool {
         let world = self.world;
         let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
@@ -960,9 +971,9 @@ impl Search<'_, '_> {
 
     /// After one robot's lasso's end in a team fails as a loop pattern with
     /// loop start k, the same end with the loop starting at k − 1, k − 2, …,
-    /// each tried on the
-    /// loop pattern's own short program (from a free start after the
-    /// run-in) and learnt while it fails, up to [`LONGER_LOOPS_TRIED`]. The
+    /// each tried on the loop pattern's own short program (from a free
+    /// start after the run-in) and learnt while it fails, up to
+    /// [`LONGER_LOOPS_TRIED`]. The
     /// SAT solver is asked for the shortest loop first, so it proposes these
     /// next, one iteration each: in a trace of Table I k = 5 at dwell 1,
     /// 176 of the 261 loop certificates repeated another's end with another

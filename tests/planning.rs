@@ -938,9 +938,20 @@ fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
 fn certificates_are_sound_fig1_reach_avoid() {
     let solved =
         certificates_of_world_are_sound("fig1-reach-avoid.toml", load("fig1-reach-avoid.toml"));
-    // Certificates by analogy (checked sound above like the others): each
-    // is one learnt before it with one guard moved to another step, or its
-    // loop start moved.
+    let (by_analogy, loop_moved) = analogies_move_one_guard(&solved);
+    assert!(by_analogy > 0, "no certificate was learnt by analogy");
+    assert!(
+        loop_moved > 0,
+        "no certificate by analogy moved a loop start"
+    );
+    assert_eq!(longer_loops_extend_failed_ends(&solved), 0);
+}
+
+/// How many certificates `solved` learnt by analogy, and how many of them
+/// moved a loop start, checking that each is one learnt before it with one
+/// guard moved to another step, or its loop start moved (each is checked
+/// sound like the others by `certificates_of_world_are_sound`).
+fn analogies_move_one_guard(solved: &Solved) -> (usize, usize) {
     let (mut by_analogy, mut loop_moved) = (0, 0);
     for (n, learnt) in solved.learnt.iter().enumerate() {
         if !learnt.by_analogy {
@@ -963,12 +974,7 @@ fn certificates_are_sound_fig1_reach_avoid() {
             loop_moved += 1;
         }
     }
-    assert!(by_analogy > 0, "no certificate was learnt by analogy");
-    assert!(
-        loop_moved > 0,
-        "no certificate by analogy moved a loop start"
-    );
-    assert_eq!(longer_loops_extend_failed_ends(&solved), 0);
+    (by_analogy, loop_moved)
 }
 
 /// A lone robot's proposals are relaxed where ψ does not need their cells
@@ -1043,7 +1049,8 @@ fn certificates_are_sound_fig1_reach_avoid_dwell_4() {
 
 /// Also: in a team at dwell 1, one robot's lasso's end that failed is
 /// learnt with longer loops through it (the same guards, the loop starting
-/// earlier), and those are checked like every other certificate.
+/// earlier), and moved by analogy onto later proposals; those are checked
+/// like every other certificate.
 #[test]
 fn certificates_are_sound_cross_2() {
     let solved = certificates_of_world_are_sound("cross-2.toml", load("cross-2.toml"));
@@ -1051,6 +1058,31 @@ fn certificates_are_sound_cross_2() {
         longer_loops_extend_failed_ends(&solved) > 0,
         "no lasso's end was learnt with longer loops"
     );
+    // One robot's lasso's ends are moved by analogy in a team too.
+    let (by_analogy, _) = analogies_move_one_guard(&solved);
+    assert!(by_analogy > 0, "no certificate was learnt by analogy");
+    for learnt in solved.learnt.iter().filter(|l| l.by_analogy) {
+        let robots: Vec<usize> = (0..2)
+            .filter(|&i| {
+                learnt
+                    .guards
+                    .iter()
+                    .any(|g| !matches!(g, Guard::LoopClosure { .. }) && g.involves(i))
+            })
+            .collect();
+        assert_eq!(
+            robots.len(),
+            1,
+            "by analogy over robots {robots:?}: {learnt:?}"
+        );
+        assert!(
+            learnt
+                .guards
+                .iter()
+                .any(|g| matches!(g, Guard::LoopClosure { .. })),
+            "by analogy in a team without a loop closure: {learnt:?}"
+        );
+    }
 }
 
 /// How many longer loops `solved` learnt, checking that each extends a run
