@@ -339,9 +339,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
                     }
                     // This robot's recent lasso's ends moved onto its part
                     // of the proposal ([`Search::learnt_by_analogy`]).
-                    let own_guard_lits: Vec<(varisat::Lit, Guard)> =
-                        own.iter().map(|&g| guard_lits[g]).collect();
-                    if search.learnt_by_analogy(l, &own_guard_lits) {
+                    if search.learnt_by_analogy(l, &guard_lits, &own) {
                         blocked = true;
                         continue;
                     }
@@ -772,13 +770,19 @@ impl Search<'_, '_> {
         }
     }
 
-    /// Tries variants of one robot's recent certificates within its
-    /// proposal `guard_lits` (a lone robot's, or one robot's own guards of
-    /// a team's; [`crate::analogy`]), each on the one program its kind
-    /// needs; learns the first that holds, and says whether one did.
-    fn learnt_by_analogy(&mut self, l: usize, guard_lits: &[(varisat::Lit, Guard)]) -> bool {
+    /// Tries variants of one robot's recent certificates within the guards
+    /// `own` (indices into the proposal `guard_lits`: all of a lone robot's,
+    /// or one robot's own in a team's; [`crate::analogy`]), each on the one
+    /// program its kind needs; learns the first that holds, and says
+    /// whether one did.
+    fn learnt_by_analogy(
+        &mut self,
+        l: usize,
+        guard_lits: &[(varisat::Lit, Guard)],
+        own: &[usize],
+    ) -> bool {
         let world = self.world;
-        let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
+        let guards: Vec<Guard> = own.iter().map(|&g| guard_lits[g].1).collect();
         let purpose = self.convex.purpose;
         let mut learnt = false;
         for (set, kind) in self.analogies.variants(&guards, l, VARIANTS_TRIED) {
@@ -800,7 +804,8 @@ impl Search<'_, '_> {
                 continue;
             }
             self.convex.purpose = Purpose::LoopPattern;
-            self.learn_confirmed(l, guard_lits, &set, kind, BY_ANALOGY, true);
+            let in_proposal: Vec<usize> = set.iter().map(|&g| own[g]).collect();
+            self.learn_confirmed(l, guard_lits, &in_proposal, kind, BY_ANALOGY, true);
             learnt = true;
             break;
         }
@@ -931,7 +936,8 @@ impl Search<'_, '_> {
         guard_lits: &[(varisat::Lit, Guard)],
     ) -> Option<convex::Trajectory> {
         let world = self.world;
-        if self.learnt_by_analogy(l, guard_lits) {
+        let all: Vec<usize> = (0..guard_lits.len()).collect();
+        if self.learnt_by_analogy(l, guard_lits, &all) {
             return None;
         }
         let guards: Vec<Guard> = guard_lits.iter().map(|&(_, g)| g).collect();
@@ -973,9 +979,9 @@ impl Search<'_, '_> {
     /// loop start k, the same end with the loop starting at k − 1, k − 2, …,
     /// each tried on the loop pattern's own short program (from a free
     /// start after the run-in) and learnt while it fails, up to
-    /// [`LONGER_LOOPS_TRIED`]. The
-    /// SAT solver is asked for the shortest loop first, so it proposes these
-    /// next, one iteration each: in a trace of Table I k = 5 at dwell 1,
+    /// [`LONGER_LOOPS_TRIED`]. The SAT solver is asked for the shortest
+    /// loop first, so it proposes these next, one iteration each: in a
+    /// trace of Table I k = 5 at dwell 1,
     /// 176 of the 261 loop certificates repeated another's end with another
     /// loop start. Each one learnt is counted as a certificate
     /// (`Learnt::from_proposal` false). For a lone robot, moving a failed
