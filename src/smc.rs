@@ -742,11 +742,11 @@ impl Search<'_, '_> {
         if shift_invariant {
             self.stats.shift_invariant_certificates += 1;
         }
-        // In a team, only one robot's lasso's ends: all of one robot's
-        // certificates learnt nothing at dwell 4 and cost the larger teams
-        // time at dwell 1 (see "Certificates by analogy" in the README),
-        // its lasso's ends alone took cross at dwell 1 from 180.4 to 164.9 s
-        // (see "Loop starts by analogy").
+        // In a team, only one robot's lasso's ends are templates. All of a
+        // robot's certificates learnt nothing at dwell 4 and cost the larger
+        // teams time at dwell 1 (see "Certificates by analogy" in the
+        // README); its lasso's ends alone took cross at dwell 1 from 180.4
+        // to 164.9 s (see "Loop starts by analogy").
         if one_robot && (world.robots.len() == 1 || kind == analogy::Kind::LoopEnd) {
             self.analogies.remember(cert_guards.clone(), l, kind);
         }
@@ -981,15 +981,16 @@ impl Search<'_, '_> {
     /// start after the run-in) and learnt while it fails, up to
     /// [`LONGER_LOOPS_TRIED`]. The SAT solver is asked for the shortest
     /// loop first, so it proposes these next, one iteration each: in a
-    /// trace of Table I k = 5 at dwell 1,
-    /// 176 of the 261 loop certificates repeated another's end with another
-    /// loop start. Each one learnt is counted as a certificate
-    /// (`Learnt::from_proposal` false). For a lone robot, moving a failed
-    /// lasso's end to the loop start a proposal has
+    /// trace of Table I k = 5 at dwell 1, 176 of the 261 loop certificates
+    /// repeated another's end with another loop start. Each one learnt is
+    /// counted as a certificate (`Learnt::from_proposal` false). For a lone
+    /// robot, moving a failed lasso's end to the loop start a proposal has
     /// ([`crate::analogy`]) solves fewer programs (Table I at dwell 1,
-    /// k = 2..8: 19842 → 14381); in teams, where the analogies are off,
-    /// dropping these cost cross at dwell 1 175.9 → 208.8 s over three
-    /// robot orders (see "Loop starts by analogy" in the README).
+    /// k = 2..8: 19842 → 14381). In teams, before the analogies were used
+    /// there, dropping these cost cross at dwell 1 175.9 → 208.8 s over
+    /// three robot orders; whether they still pay beside the analogies was
+    /// not measured in one pair of sweeps (see "Loop starts by analogy" in
+    /// the README).
     fn learn_longer_loops(&mut self, l: usize, cert: &[Guard], proposal_len: usize) {
         let Some(k) = cert.iter().find_map(|g| match *g {
             Guard::LoopClosure { k, .. } => Some(k),

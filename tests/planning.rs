@@ -1053,7 +1053,9 @@ fn certificates_are_sound_fig1_reach_avoid_dwell_4() {
 /// like every other certificate.
 #[test]
 fn certificates_are_sound_cross_2() {
-    let solved = certificates_of_world_are_sound("cross-2.toml", load("cross-2.toml"));
+    let world = load("cross-2.toml");
+    let robots_in_world = world.robots.len();
+    let solved = certificates_of_world_are_sound("cross-2.toml", world);
     assert!(
         longer_loops_extend_failed_ends(&solved) > 0,
         "no lasso's end was learnt with longer loops"
@@ -1062,7 +1064,7 @@ fn certificates_are_sound_cross_2() {
     let (by_analogy, _) = analogies_move_one_guard(&solved);
     assert!(by_analogy > 0, "no certificate was learnt by analogy");
     for learnt in solved.learnt.iter().filter(|l| l.by_analogy) {
-        let robots: Vec<usize> = (0..2)
+        let robots: Vec<usize> = (0..robots_in_world)
             .filter(|&i| {
                 learnt
                     .guards
