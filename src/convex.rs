@@ -90,6 +90,15 @@ pub enum Guard {
     },
 }
 
+/// The loop closure among `guards`, as (horizon, loop start k): a
+/// proposal or a lasso's end has at most one.
+pub fn loop_closure<'a>(guards: impl IntoIterator<Item = &'a Guard>) -> Option<(usize, usize)> {
+    guards.into_iter().find_map(|g| match *g {
+        Guard::LoopClosure { horizon, k } => Some((horizon, k)),
+        _ => None,
+    })
+}
+
 impl Guard {
     /// The last step whose variables the guard's rows touch.
     pub fn time(&self) -> usize {

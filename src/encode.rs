@@ -480,10 +480,7 @@ impl<'w> Encoding<'w> {
     /// (see [`Self::blocked_within`]).
     pub fn add_loop_pattern(&mut self, pattern: Vec<Guard>) {
         let from = self.loop_patterns.len();
-        let horizon = pattern.iter().find_map(|g| match *g {
-            Guard::LoopClosure { horizon, .. } => Some(horizon),
-            _ => None,
-        });
+        let horizon = crate::convex::loop_closure(&pattern).map(|(h, _)| h);
         for variant in self.robot_variants(&pattern) {
             let at_rest = variant
                 .iter()
@@ -508,10 +505,7 @@ impl<'w> Encoding<'w> {
     /// where it fits there: for a pattern proven only from a free start
     /// after the run-in, not on a proposal of this horizon.
     pub fn add_free_loop_pattern(&mut self, pattern: Vec<Guard>) {
-        let Some(horizon) = pattern.iter().find_map(|g| match *g {
-            Guard::LoopClosure { horizon, .. } => Some(horizon),
-            _ => None,
-        }) else {
+        let Some((horizon, _)) = crate::convex::loop_closure(&pattern) else {
             return;
         };
         let from = self.loop_patterns.len();
@@ -527,10 +521,7 @@ impl<'w> Encoding<'w> {
     /// own), if it fits there.
     fn block_loop_pattern(&mut self, p: usize, horizon: usize) {
         let (pattern, first_step) = &self.loop_patterns[p];
-        let Some(at) = pattern.iter().find_map(|g| match *g {
-            Guard::LoopClosure { horizon, .. } => Some(horizon),
-            _ => None,
-        }) else {
+        let Some((at, _)) = crate::convex::loop_closure(pattern) else {
             return;
         };
         if horizon < at {

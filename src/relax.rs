@@ -49,10 +49,7 @@ pub fn relax(
     cells: &[usize],
 ) -> Option<Relaxed> {
     let horizon = cells.len() - 1;
-    let loop_start = guard_lits.iter().find_map(|&(_, g)| match g {
-        Guard::LoopClosure { k, .. } => Some(k),
-        _ => None,
-    })?;
+    let (_, loop_start) = crate::convex::loop_closure(guard_lits.iter().map(|(_, g)| g))?;
     // Step 0 is the start state and step 1 is entered from it, which need
     // not lie in any planning polygon: neither is relaxed.
     let mut relaxed: Vec<Option<usize>> = vec![None; horizon + 1];

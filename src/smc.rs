@@ -480,10 +480,7 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             match outcome_team {
                 LpOutcome::Feasible(traj) => {
                     let cells = search.enc.cells_in_model(&guard_lits, l);
-                    let loop_start = guards.iter().find_map(|g| match *g {
-                        Guard::LoopClosure { k, .. } => Some(k),
-                        _ => None,
-                    });
+                    let loop_start = convex::loop_closure(&guards).map(|(_, k)| k);
                     let plan = build_plan(world, loop_start, traj, cells);
                     if let Err(problems) = verify(world, &plan) {
                         return Err(PlanError::Internal(format!(
@@ -824,10 +821,7 @@ impl Search<'_, '_> {
         guard_lits: &[(varisat::Lit, Guard)],
     ) -> Result<Option<Plan>, PlanError> {
         let world = self.world;
-        let loop_start = guard_lits.iter().find_map(|&(_, g)| match g {
-            Guard::LoopClosure { k, .. } => Some(k),
-            _ => None,
-        });
+        let loop_start = convex::loop_closure(guard_lits.iter().map(|(_, g)| g)).map(|(_, k)| k);
         let proposal = self.enc.cells_in_model(guard_lits, l);
         let relaxed = (world.planner.dwell == 1 && !self.options.no_relax)
             .then(|| crate::relax::relax(world, &self.enc, guard_lits, &proposal[0]))
@@ -992,10 +986,7 @@ impl Search<'_, '_> {
     /// not measured in one pair of sweeps (see "Loop starts by analogy" in
     /// the README).
     fn learn_longer_loops(&mut self, l: usize, cert: &[Guard], proposal_len: usize) {
-        let Some(k) = cert.iter().find_map(|g| match *g {
-            Guard::LoopClosure { k, .. } => Some(k),
-            _ => None,
-        }) else {
+        let Some((_, k)) = convex::loop_closure(cert) else {
             return;
         };
         for earlier in (1..k).rev().take(LONGER_LOOPS_TRIED) {
