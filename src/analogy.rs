@@ -213,6 +213,22 @@ fn like(a: &Guard, b: &Guard) -> bool {
                 ..
             },
         ) => r1 == r2 && f1 == f2 && t1 == t2,
+        (
+            Bound {
+                robot: r1,
+                axis: a1,
+                upper: u1,
+                at: v1,
+                ..
+            },
+            Bound {
+                robot: r2,
+                axis: a2,
+                upper: u2,
+                at: v2,
+                ..
+            },
+        ) => r1 == r2 && a1 == a2 && u1 == u2 && v1 == v2,
         (LoopClosure { horizon: h1, .. }, LoopClosure { horizon: h2, .. }) => h1 == h2,
         _ => false,
     }

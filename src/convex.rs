@@ -68,6 +68,29 @@ pub enum Guard {
         /// Cell entered.
         to: usize,
     },
+    /// Robot `robot`'s coordinate `axis` at step `t` is at most (`upper`)
+    /// or at least `at` nanometres: one side of a cell's, hull's or
+    /// passage strip's box, for a lone robot at dwell 1 (see
+    /// [`bounds_of`]). A certificate of such bounds holds for every cell
+    /// on the same side of that line, not only the proposal's cell, so one
+    /// clause blocks a robot that was as far behind or further: its literal
+    /// is implied by every cell, hull and passage that keeps the robot
+    /// there. The value is kept in whole nanometres so that the guard can
+    /// be hashed; every bound of the world lies on that grid to within
+    /// half a nanometre, far below the solver's tolerances and the
+    /// re-check's 1e-6.
+    Bound {
+        /// Robot index.
+        robot: usize,
+        /// Step.
+        t: usize,
+        /// 0 for x, 1 for y.
+        axis: usize,
+        /// `true`: coordinate ≤ value; `false`: coordinate ≥ value.
+        upper: bool,
+        /// The value, in nanometres.
+        at: i64,
+    },
     /// The lasso closes: x_L = x_{k−1} for every robot, with L = `horizon`.
     LoopClosure {
         /// The horizon L this loop literal belongs to.
@@ -106,6 +129,7 @@ impl Guard {
             Guard::InCell { t, .. }
             | Guard::InHull { t, .. }
             | Guard::Separation { t, .. }
+            | Guard::Bound { t, .. }
             | Guard::Passage { t, .. } => t,
             Guard::LoopClosure { horizon, .. } => horizon,
         }
@@ -118,6 +142,7 @@ impl Guard {
             Guard::InCell { t, .. }
             | Guard::InHull { t, .. }
             | Guard::Separation { t, .. }
+            | Guard::Bound { t, .. }
             | Guard::Passage { t, .. } => *t -= by,
             Guard::LoopClosure { .. } => {}
         }
@@ -131,6 +156,7 @@ impl Guard {
             Guard::InCell { t, .. }
             | Guard::InHull { t, .. }
             | Guard::Separation { t, .. }
+            | Guard::Bound { t, .. }
             | Guard::Passage { t, .. } => *t += by,
             Guard::LoopClosure { .. } => {}
         }
@@ -146,6 +172,7 @@ impl Guard {
             Guard::InCell { t, .. }
             | Guard::InHull { t, .. }
             | Guard::Separation { t, .. }
+            | Guard::Bound { t, .. }
             | Guard::Passage { t, .. } => *t = move_by(*t)?,
             Guard::LoopClosure { horizon, k } => {
                 *horizon = move_by(*horizon)?;
@@ -174,6 +201,19 @@ impl Guard {
                 t,
                 from,
                 to,
+            },
+            Guard::Bound {
+                robot,
+                t,
+                axis,
+                upper,
+                at,
+            } => Guard::Bound {
+                robot: map[robot],
+                t,
+                axis,
+                upper,
+                at,
             },
             Guard::LoopClosure { .. } => *self,
             Guard::Separation {
@@ -210,6 +250,7 @@ impl Guard {
         match *self {
             Guard::InCell { robot, .. }
             | Guard::InHull { robot, .. }
+            | Guard::Bound { robot, .. }
             | Guard::Passage { robot, .. } => robot == i,
             Guard::LoopClosure { .. } => true,
             Guard::Separation { a, b, .. } => a == i || b == i,
@@ -722,17 +763,39 @@ pub fn solve_soft_separations(
 /// 6.1 → 11.0 s; Table I with any loop k = 2..7 20.9 → 17.5 s, and k = 8
 /// solved in 58 s where it timed out). Table III and dwell 4: no change
 /// beyond the noise.
-fn held_in_place(world: &World, layout: &Layout, guards: &[Guard]) -> Vec<bool> {
-    let mut held = vec![false; world.robots.len() * (layout.horizon + 1)];
+///
+/// Per side, in the workspace rows' order (x ≤, x ≥, y ≤, y ≥): a
+/// [`Guard::Bound`] holds one side, a cell or hull all four.
+fn held_in_place(world: &World, layout: &Layout, guards: &[Guard]) -> Vec<[bool; 4]> {
+    let mut held = vec![[false; 4]; world.robots.len() * (layout.horizon + 1)];
     for guard in guards {
-        let (Guard::InCell { robot, t, .. } | Guard::InHull { robot, t, .. }) = *guard else {
-            continue;
+        // A bound is one sample's (it exists at dwell 1 only, and may be
+        // at step 0, a passage's first sample).
+        let (robot, t, samples, sides) = match *guard {
+            Guard::InCell { robot, t, .. } | Guard::InHull { robot, t, .. } => {
+                (robot, t, layout.samples(t), [true; 4])
+            }
+            Guard::Bound {
+                robot,
+                t,
+                axis,
+                upper,
+                ..
+            } => {
+                let mut sides = [false; 4];
+                sides[2 * axis + usize::from(!upper)] = true;
+                (robot, t, t..=t, sides)
+            }
+            _ => continue,
         };
         if t > layout.steps || layout.offset[robot] == usize::MAX {
             continue;
         }
-        for s in layout.samples(t) {
-            held[held_index(layout, robot, s)] = true;
+        for s in samples {
+            let h = &mut held[held_index(layout, robot, s)];
+            for (h, side) in h.iter_mut().zip(sides) {
+                *h |= side;
+            }
         }
     }
     held
@@ -746,7 +809,13 @@ fn held_index(layout: &Layout, i: usize, s: usize) -> usize {
 /// Dynamics (II.1), initial state and bounds (IV.1), and the ℓ1 epigraph;
 /// the workspace's bounds on a position except where `held` (from
 /// [`held_in_place`], or empty) says a guard keeps it in a cell or hull.
-fn base_rows(world: &World, layout: &Layout, free_start: bool, held: &[bool], rows: &mut Rows) {
+fn base_rows(
+    world: &World,
+    layout: &Layout,
+    free_start: bool,
+    held: &[[bool; 4]],
+    rows: &mut Rows,
+) {
     for &i in &layout.robots {
         let r = &world.robots[i];
         let (n, m) = (r.state_dim(), r.input_dim());
@@ -799,15 +868,23 @@ fn base_rows(world: &World, layout: &Layout, free_start: bool, held: &[bool], ro
             // Positions stay in the workspace whatever the cells say; this keeps
             // every LP bounded and prefix LPs meaningful. Where a cell or hull
             // holds the robot, its rows do it.
-            if held.get(held_index(layout, i, t)).copied().unwrap_or(false) {
-                continue;
-            }
+            let held = held
+                .get(held_index(layout, i, t))
+                .copied()
+                .unwrap_or([false; 4]);
             let [xmin, xmax, ymin, ymax] = world.workspace;
             let (px, py) = (layout.pos(world, i, t, 0), layout.pos(world, i, t, 1));
-            rows.le(vec![(px, 1.0)], xmax, None);
-            rows.le(vec![(px, -1.0)], -xmin, None);
-            rows.le(vec![(py, 1.0)], ymax, None);
-            rows.le(vec![(py, -1.0)], -ymin, None);
+            let sides = [
+                (px, 1.0, xmax),
+                (px, -1.0, -xmin),
+                (py, 1.0, ymax),
+                (py, -1.0, -ymin),
+            ];
+            for ((v, sign, bound), held) in sides.into_iter().zip(held) {
+                if !held {
+                    rows.le(vec![(v, sign)], bound, None);
+                }
+            }
         }
     }
 }
@@ -859,24 +936,36 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
             if !included(robot) {
                 return;
             }
-            let Some((e1, e2)) = world.cells[from]
-                .polygon
-                .shared_segment(&world.cells[to].polygon)
-            else {
+            let Some(strip) = passage_strip(world, from, to) else {
                 return;
             };
-            let len = ((e2[0] - e1[0]).powi(2) + (e2[1] - e1[1]).powi(2)).sqrt();
-            let u = [(e2[0] - e1[0]) / len, (e2[1] - e1[1]) / len];
-            let m = world.planner.margin;
-            // (p − e1)·u ≥ m and (e2 − p)·u ≥ m, i.e. −u·p ≤ −(u·e1 + m) and u·p ≤ u·e2 − m.
-            let (u1, u2) = (u[0] * e1[0] + u[1] * e1[1], u[0] * e2[0] + u[1] * e2[1]);
             for s in [(t - 1) * layout.dwell, (t - 1) * layout.dwell + 1] {
                 let (px, py) = (
                     layout.pos(world, robot, s, 0),
                     layout.pos(world, robot, s, 1),
                 );
-                rows.le(vec![(px, -u[0]), (py, -u[1])], -(u1 + m), Some(g));
-                rows.le(vec![(px, u[0]), (py, u[1])], u2 - m, Some(g));
+                for (normal, offset) in strip {
+                    rows.le(vec![(px, normal[0]), (py, normal[1])], offset, Some(g));
+                }
+            }
+        }
+        Guard::Bound {
+            robot,
+            t,
+            axis,
+            upper,
+            at,
+        } => {
+            if !included(robot) {
+                return;
+            }
+            // One sample: bounds exist at dwell 1 only.
+            let value = at as f64 * 1e-9;
+            let p = layout.pos(world, robot, t, axis);
+            if upper {
+                rows.le(vec![(p, 1.0)], value, Some(g));
+            } else {
+                rows.le(vec![(p, -1.0)], -value, Some(g));
             }
         }
         Guard::LoopClosure { horizon, k } => {
@@ -915,6 +1004,75 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
                 rows.le(terms, -planned_separation(world), Some(g));
             }
         }
+    }
+}
+
+/// The two half-planes `(normal, offset)`, `normal · p ≤ offset`, of the
+/// strip across cells `from` and `to`'s shared edge, moved in by the
+/// margin at both ends, in which a [`Guard::Passage`] keeps the samples on
+/// both sides of the crossing; `None` when the cells share no edge.
+fn passage_strip(world: &World, from: usize, to: usize) -> Option<[([f64; 2], f64); 2]> {
+    let (e1, e2) = world.cells[from]
+        .polygon
+        .shared_segment(&world.cells[to].polygon)?;
+    let len = ((e2[0] - e1[0]).powi(2) + (e2[1] - e1[1]).powi(2)).sqrt();
+    let u = [(e2[0] - e1[0]) / len, (e2[1] - e1[1]) / len];
+    let m = world.planner.margin;
+    // (p − e1)·u ≥ m and (e2 − p)·u ≥ m, i.e. −u·p ≤ −(u·e1 + m) and u·p ≤ u·e2 − m.
+    let (u1, u2) = (u[0] * e1[0] + u[1] * e1[1], u[0] * e2[0] + u[1] * e2[1]);
+    Some([([-u[0], -u[1]], -(u1 + m)), (u, u2 - m)])
+}
+
+/// A length in whole nanometres, as [`Guard::Bound`] keeps it.
+pub fn nanometres(value: f64) -> i64 {
+    (value * 1e9).round() as i64
+}
+
+/// The [`Guard::Bound`]s of one half-plane `normal · p ≤ offset` of robot
+/// `robot` at step `t`, when it bounds one axis alone.
+fn bound_of(robot: usize, t: usize, normal: [f64; 2], offset: f64) -> Option<Guard> {
+    let axis = match (normal[0] != 0.0, normal[1] != 0.0) {
+        (true, false) => 0,
+        (false, true) => 1,
+        _ => return None,
+    };
+    let n = normal[axis];
+    Some(Guard::Bound {
+        robot,
+        t,
+        axis,
+        upper: n > 0.0,
+        at: nanometres(offset / n),
+    })
+}
+
+/// The guard as bounds on one coordinate each ([`Guard::Bound`]), when
+/// every row it adds is one: a cell, hull or passage strip that is an
+/// axis-aligned box, at dwell 1 (where a passage's two samples are two
+/// steps). The program is the same, row for row; but a certificate's
+/// search can then keep one side of a box and drop the other, and its
+/// clause holds for every cell on that side. `None` for any other guard.
+pub fn bounds_of(world: &World, guard: &Guard) -> Option<Vec<Guard>> {
+    if world.planner.dwell != 1 {
+        return None;
+    }
+    let planes = |robot: usize, t: usize, planes: &[crate::world::HalfPlane]| {
+        planes
+            .iter()
+            .map(|h| bound_of(robot, t, h.normal, h.offset))
+            .collect::<Option<Vec<Guard>>>()
+    };
+    match *guard {
+        Guard::InCell { robot, t, cell } => planes(robot, t, &world.cells[cell].inner),
+        Guard::InHull { robot, t, hull } => planes(robot, t, &world.hulls[hull].inner),
+        Guard::Passage { robot, t, from, to } => {
+            let strip = passage_strip(world, from, to)?;
+            [t - 1, t]
+                .into_iter()
+                .flat_map(|s| strip.map(|(normal, offset)| bound_of(robot, s, normal, offset)))
+                .collect()
+        }
+        _ => None,
     }
 }
 
@@ -1389,6 +1547,7 @@ pub fn farkas_robots(
                 Guard::Separation { a, b, .. } => carrying.extend([a, b]),
                 Guard::InCell { robot, .. }
                 | Guard::InHull { robot, .. }
+                | Guard::Bound { robot, .. }
                 | Guard::Passage { robot, .. } => carrying.push(robot),
                 // A loop closure holds every robot: it names none in particular.
                 Guard::LoopClosure { .. } => {}

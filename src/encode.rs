@@ -146,6 +146,15 @@ pub struct Encoding<'w> {
     /// the robot being in any member of the hull at t, so that a
     /// certificate about the hull ([`Guard::InHull`]) blocks every member.
     hull: HashMap<(usize, usize, usize), Lit>,
+    /// Bound literals per (robot, t, axis, upper, nanometres), for a lone
+    /// robot at dwell 1 ([`Guard::Bound`]): implied by every cell and
+    /// passage that keeps the robot on that side of the line, and by the
+    /// tighter bounds on the same side, so that a certificate of bounds
+    /// blocks every proposal whose cells keep the robot there.
+    bound: HashMap<(usize, usize, usize, bool, i64), Lit>,
+    /// The values those literals take, per axis and side (index
+    /// `usize::from(upper)`), ascending; empty where there are none.
+    levels: [[Vec<i64>; 2]; 2],
     /// Pairs of cells closer than ε (by id), including (j, j).
     close_cells: Vec<(usize, usize)>,
     /// The same pairs, for lookup.
@@ -201,6 +210,7 @@ impl<'w> Encoding<'w> {
             .flat_map(|&(j, k)| (0..4).map(move |dir| (j, k, dir)))
             .filter(|&(j, k, dir)| !separation_fits(&inner_boxes[j], &inner_boxes[k], dir, eps))
             .collect();
+        let levels_boxes = inner_boxes.clone();
         let mut enc = Encoding {
             world,
             solver: Solver::new(),
@@ -219,6 +229,8 @@ impl<'w> Encoding<'w> {
             horizons: HashMap::new(),
             guard_of: HashMap::new(),
             hull: HashMap::new(),
+            bound: HashMap::new(),
+            levels: bound_levels(world, &levels_boxes),
             patterns: vec![],
             loop_patterns: vec![],
             robot_class: robot_classes(world),
@@ -310,6 +322,7 @@ impl<'w> Encoding<'w> {
                 }
             }
             self.pi[i].push(lits);
+            self.add_bounds(i, t);
         }
         let atoms: Vec<Atom> = self.nnf.atoms.clone();
         let lits: Vec<Lit> = atoms.iter().map(|a| self.atom_literal(a, t)).collect();
@@ -323,6 +336,86 @@ impl<'w> Encoding<'w> {
             let span = pattern.iter().map(Guard::time).max().unwrap_or(0);
             if t >= span + first_shift {
                 self.block_shifted(p, t - span);
+            }
+        }
+    }
+
+    /// Robot i's bound literals at step t (when the world has
+    /// [`Encoding::levels`]): each tighter one implies the next on its
+    /// side, each cell its own box's four, and each passage into step t
+    /// its strip's at steps t − 1 and t.
+    fn add_bounds(&mut self, i: usize, t: usize) {
+        let world = self.world;
+        if self
+            .levels
+            .iter()
+            .all(|sides| sides.iter().all(Vec::is_empty))
+        {
+            return;
+        }
+        for axis in 0..2 {
+            for upper in [false, true] {
+                let values = self.levels[axis][usize::from(upper)].clone();
+                let lits: Vec<Lit> = values.iter().map(|_| self.new_lit()).collect();
+                for (&at, &lit) in values.iter().zip(&lits) {
+                    self.bound.insert((i, t, axis, upper, at), lit);
+                    let guard = Guard::Bound {
+                        robot: i,
+                        t,
+                        axis,
+                        upper,
+                        at,
+                    };
+                    self.guard_of.insert(lit, guard);
+                }
+                // "≤ v" implies "≤ w" for w > v; "≥ w" implies "≥ v".
+                for pair in lits.windows(2) {
+                    if upper {
+                        self.clause(&[!pair[0], pair[1]]);
+                    } else {
+                        self.clause(&[!pair[1], pair[0]]);
+                    }
+                }
+            }
+        }
+        for (j, b) in self.inner_boxes.clone().iter().enumerate() {
+            let cell = self.pi[i][t][j];
+            let sides = [
+                (0, false, b[0]),
+                (0, true, b[1]),
+                (1, false, b[2]),
+                (1, true, b[3]),
+            ];
+            for (axis, upper, value) in sides {
+                let key = (i, t, axis, upper, crate::convex::nanometres(value));
+                if let Some(&lit) = self.bound.get(&key) {
+                    self.clause(&[!cell, lit]);
+                }
+            }
+        }
+        if t == 0 {
+            return;
+        }
+        // In the cells' order, so that the clauses' order (and the
+        // solver's path) does not depend on hashing.
+        let passages: Vec<((usize, usize), Lit)> = world
+            .cells
+            .iter()
+            .enumerate()
+            .flat_map(|(from, cell)| cell.neighbours.iter().map(move |&to| (from, to)))
+            .filter_map(|(from, to)| Some(((from, to), *self.passage.get(&(i, t, from, to))?)))
+            .collect();
+        for ((from, to), tau) in passages {
+            let guard = Guard::Passage {
+                robot: i,
+                t,
+                from,
+                to,
+            };
+            for bound in crate::convex::bounds_of(world, &guard).unwrap_or_default() {
+                if let Some(lit) = self.guard_literal(&bound) {
+                    self.clause(&[!tau, lit]);
+                }
             }
         }
     }
@@ -435,6 +528,7 @@ impl<'w> Encoding<'w> {
             match *g {
                 Guard::InCell { robot, .. }
                 | Guard::InHull { robot, .. }
+                | Guard::Bound { robot, .. }
                 | Guard::Passage { robot, .. } => involved.push(robot),
                 Guard::Separation { a, b, .. } => involved.extend([a, b]),
                 Guard::LoopClosure { .. } => has_loop = true,
@@ -561,10 +655,50 @@ impl<'w> Encoding<'w> {
             Guard::Passage { robot, t, from, to } => {
                 self.passage.get(&(robot, t, from, to)).copied()
             }
+            Guard::Bound {
+                robot,
+                t,
+                axis,
+                upper,
+                at,
+            } => self.bound.get(&(robot, t, axis, upper, at)).copied(),
             Guard::LoopClosure { horizon, k } => {
                 self.horizons.get(&horizon)?.loops.get(k).copied().flatten()
             }
         }
+    }
+
+    /// A lone robot's proposal (or part of one) with each guard that is an
+    /// axis-aligned box replaced by its bounds ([`crate::convex::bounds_of`]),
+    /// each once, in the proposal's order; other guards are kept. The same
+    /// program, row for row, but its certificates name sides of boxes: one
+    /// of them blocks every cell on that side. Unchanged where the world
+    /// has no bound literals.
+    pub fn as_bounds(&self, guard_lits: &[(Lit, Guard)]) -> Vec<(Lit, Guard)> {
+        if self.bound.is_empty() {
+            return guard_lits.to_vec();
+        }
+        let mut seen: HashSet<Guard> = HashSet::new();
+        let mut out = Vec::with_capacity(4 * guard_lits.len());
+        for &(lit, guard) in guard_lits {
+            let bounds = crate::convex::bounds_of(self.world, &guard).and_then(|bounds| {
+                bounds
+                    .into_iter()
+                    .map(|b| Some((self.guard_literal(&b)?, b)))
+                    .collect::<Option<Vec<_>>>()
+            });
+            match bounds {
+                Some(bounds) => {
+                    for (lit, b) in bounds {
+                        if seen.insert(b) {
+                            out.push((lit, b));
+                        }
+                    }
+                }
+                None => out.push((lit, guard)),
+            }
+        }
+        out
     }
 
     /// A literal equivalent to "robot i is in area" at step t.
@@ -1280,6 +1414,65 @@ impl<'w> Encoding<'w> {
 }
 
 /// Robots with the same A, B, bounds and position coordinates get the same class.
+/// The values of [`Guard::Bound`] literals, per axis and side, ascending:
+/// the sides of every cell's box (`boxes`, its planning polygon's) and of
+/// the bounds every cell, hull and passage gives ([`crate::convex::bounds_of`]).
+/// Only a lone robot at dwell 1 has them: its certificates are searched
+/// over bounds (see `Search::plan_alone`).
+fn bound_levels(world: &World, boxes: &[[f64; 4]]) -> [[Vec<i64>; 2]; 2] {
+    let mut levels: [[Vec<i64>; 2]; 2] = Default::default();
+    if world.robots.len() != 1 || world.planner.dwell != 1 {
+        return levels;
+    }
+    let nm = crate::convex::nanometres;
+    for b in boxes {
+        levels[0][0].push(nm(b[0]));
+        levels[0][1].push(nm(b[1]));
+        levels[1][0].push(nm(b[2]));
+        levels[1][1].push(nm(b[3]));
+    }
+    let mut guards: Vec<Guard> = vec![];
+    for (j, cell) in world.cells.iter().enumerate() {
+        guards.push(Guard::InCell {
+            robot: 0,
+            t: 1,
+            cell: j,
+        });
+        for &k in cell.neighbours.iter().filter(|&&k| k != j) {
+            guards.push(Guard::Passage {
+                robot: 0,
+                t: 1,
+                from: j,
+                to: k,
+            });
+        }
+    }
+    for hull in 0..world.hulls.len() {
+        guards.push(Guard::InHull {
+            robot: 0,
+            t: 1,
+            hull,
+        });
+    }
+    for guard in &guards {
+        for bound in crate::convex::bounds_of(world, guard).unwrap_or_default() {
+            if let Guard::Bound {
+                axis, upper, at, ..
+            } = bound
+            {
+                levels[axis][usize::from(upper)].push(at);
+            }
+        }
+    }
+    for sides in &mut levels {
+        for values in sides {
+            values.sort_unstable();
+            values.dedup();
+        }
+    }
+    levels
+}
+
 fn robot_classes(world: &World) -> Vec<usize> {
     let same = |a: &crate::world::Robot, b: &crate::world::Robot| {
         a.a == b.a

@@ -337,6 +337,7 @@ mod tests {
                 Guard::Passage { t, .. } => assert!(want[t].is_none() && want[t - 1].is_none()),
                 Guard::LoopClosure { .. } => {}
                 Guard::Separation { .. } => panic!("one robot"),
+                Guard::Bound { .. } => panic!("relaxing keeps cells, hulls and passages"),
             }
         }
     }

@@ -833,6 +833,7 @@ impl Search<'_, '_> {
         {
             self.stats.relaxed_proposals += 1;
             self.convex.purpose = Purpose::Proposal;
+            let relaxed_lits = self.enc.as_bounds(&relaxed_lits);
             if self.refuted_before_the_end(l, &relaxed_lits, &proposal[0], loop_start) {
                 return Ok(None);
             }
@@ -851,6 +852,7 @@ impl Search<'_, '_> {
             self.stats.relaxed_refused += 1;
         }
         self.convex.purpose = Purpose::Proposal;
+        let guard_lits = &self.enc.as_bounds(guard_lits);
         if self.refuted_before_the_end(l, guard_lits, &proposal[0], loop_start) {
             return Ok(None);
         }

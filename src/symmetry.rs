@@ -30,6 +30,8 @@ pub struct Symmetry {
     /// `axes[k] = (k', flip)`: the plane's axis k maps onto axis k',
     /// reversed when `flip`.
     axes: [(usize, bool); 2],
+    /// The workspace's centre, which the map keeps.
+    centre: [f64; 2],
 }
 
 /// How far two mapped numbers (coordinates, normals, matrix entries) may
@@ -72,6 +74,28 @@ impl Symmetry {
                     t,
                     axis: image,
                     positive: positive != flip,
+                }
+            }
+            Guard::Bound {
+                robot,
+                t,
+                axis,
+                upper,
+                at,
+            } => {
+                let (image, flip) = self.axes[axis];
+                let d = at as f64 * 1e-9 - self.centre[axis];
+                let value = self.centre[image] + if flip { -d } else { d };
+                // The image of a cell's side is the image cell's side, to
+                // rounding: the same nanometre unless a bound lies half way
+                // between two, and then the image has no literal and is
+                // not learnt.
+                Guard::Bound {
+                    robot,
+                    t,
+                    axis: image,
+                    upper: upper != flip,
+                    at: crate::convex::nanometres(value),
                 }
             }
             closure @ Guard::LoopClosure { .. } => closure,
@@ -123,6 +147,7 @@ pub fn world_symmetries(world: &World) -> Vec<Symmetry> {
                     cells: vec![],
                     hulls: vec![],
                     axes,
+                    centre,
                 };
                 if !world
                     .robots

@@ -760,3 +760,108 @@ fn the_order_encoding_counts_rows_exactly_in_the_missions_regions() {
     checked.dedup();
     assert_eq!(checked.len(), 3, "p1, p2 and p3 are one cell each");
 }
+
+/// A lone robot's proposals are solved as bounds on one coordinate each
+/// (`Encoding::as_bounds`): on the SAT solver's own proposals for
+/// fig1-reach-avoid, from its start and from any start, every prefix is
+/// infeasible as bounds exactly when it is infeasible as cells and
+/// passages (the same rows); and each bound literal is implied by exactly
+/// the cells whose planning box lies on its side, so that a certificate
+/// of bounds blocks every such cell.
+#[test]
+fn bounds_are_the_cells_programs_and_block_every_cell_on_their_side() {
+    let world = shipped("fig1-reach-avoid.toml");
+    let l = 12;
+    let mut enc = Encoding::new(&world);
+    enc.add_horizon(l);
+    let mut stats = ConvexStats::default();
+    let (mut compared, mut infeasible) = (0, 0);
+    for _ in 0..12 {
+        let Some(proposal) = enc
+            .solve(l, &[], &SeparationHints::new())
+            .expect("the SAT solver answers")
+        else {
+            break;
+        };
+        let bounds = enc.as_bounds(&proposal);
+        assert!(
+            bounds.iter().any(|(_, g)| matches!(g, Guard::Bound { .. })),
+            "no bounds in {bounds:?}"
+        );
+        for end in 1..=l {
+            let prefix: Vec<_> = proposal
+                .iter()
+                .copied()
+                .filter(|(_, g)| g.time() <= end && !matches!(g, Guard::LoopClosure { .. }))
+                .collect();
+            let cells: Vec<Guard> = prefix.iter().map(|&(_, g)| g).collect();
+            let sides: Vec<Guard> = enc.as_bounds(&prefix).iter().map(|&(_, g)| g).collect();
+            for free_start in [false, true] {
+                let a = convex::guards_infeasible(&world, &cells, free_start, &mut stats);
+                let b = convex::guards_infeasible(&world, &sides, free_start, &mut stats);
+                assert_eq!(a, b, "{cells:?} against {sides:?}, free start {free_start}");
+                compared += 1;
+                infeasible += usize::from(a);
+            }
+        }
+        let lits: Vec<_> = proposal.iter().map(|&(lit, _)| lit).collect();
+        enc.block(&lits);
+    }
+    assert!(compared > 100 && infeasible > 0 && infeasible < compared);
+
+    // The robot stays in the cell from t − 1 to t + 1, so that no passage
+    // bounds it at t (a passage's strip bounds both its samples).
+    let l = 30;
+    let mut enc = Encoding::new(&world);
+    enc.add_horizon(l);
+    let boxes = enc.inner_boxes().to_vec();
+    let t = 8;
+    let mut implied = 0;
+    let mut checked = std::collections::HashSet::new();
+    for (j, bj) in boxes.iter().enumerate() {
+        let stay: Vec<_> = (t - 1..=t + 1)
+            .map(|s| enc.cell_literal(0, s, j).expect("the step exists"))
+            .collect();
+        for bk in &boxes {
+            let sides = [(0, false, 0), (0, true, 1), (1, false, 2), (1, true, 3)];
+            for (axis, upper, side) in sides {
+                let bound = Guard::Bound {
+                    robot: 0,
+                    t,
+                    axis,
+                    upper,
+                    at: convex::nanometres(bk[side]),
+                };
+                let lit = enc
+                    .guard_literal(&bound)
+                    .expect("every cell's side is a level");
+                let within = if upper {
+                    bj[side] <= bk[side] + 1e-9
+                } else {
+                    bj[side] >= bk[side] - 1e-9
+                };
+                let mut assumed = stay.clone();
+                assumed.push(!lit);
+                let possible = enc
+                    .solve(l, &assumed, &SeparationHints::new())
+                    .expect("the SAT solver answers")
+                    .is_some();
+                // A stay the start or the mission rules out is refused either way.
+                let reachable = enc
+                    .solve(l, &stay, &SeparationHints::new())
+                    .expect("the SAT solver answers")
+                    .is_some();
+                if reachable {
+                    assert_eq!(possible, !within, "cell {j} {bj:?} against {bound:?}");
+                    implied += usize::from(within);
+                    checked.insert(j);
+                }
+            }
+        }
+    }
+    assert!(implied > 0);
+    assert!(
+        checked.len() >= 4,
+        "only cells {checked:?} can be held at step {t}"
+    );
+}

@@ -667,6 +667,7 @@ fn guard_time(g: &Guard) -> usize {
         Guard::InCell { t, .. }
         | Guard::InHull { t, .. }
         | Guard::Separation { t, .. }
+        | Guard::Bound { t, .. }
         | Guard::Passage { t, .. } => t,
         Guard::LoopClosure { horizon, .. } => horizon,
     }
@@ -717,6 +718,19 @@ fn moved(g: &Guard, from: usize, to: usize, map: &[usize]) -> Guard {
                 positive,
             }
         }
+        Guard::Bound {
+            robot,
+            t,
+            axis,
+            upper,
+            at,
+        } => Guard::Bound {
+            robot: map[robot],
+            t: t - from + to,
+            axis,
+            upper,
+            at,
+        },
         Guard::LoopClosure { .. } => panic!("a loop closure in a shift-invariant certificate"),
     }
 }
@@ -739,6 +753,7 @@ fn at_step(g: &Guard, to: usize) -> Guard {
         Guard::InCell { t, .. }
         | Guard::InHull { t, .. }
         | Guard::Separation { t, .. }
+        | Guard::Bound { t, .. }
         | Guard::Passage { t, .. } => *t = to,
         Guard::LoopClosure { .. } => {}
     }
@@ -791,6 +806,7 @@ fn renamings(world: &World, guards: &[Guard]) -> Vec<Vec<usize>> {
         match *g {
             Guard::InCell { robot, .. }
             | Guard::InHull { robot, .. }
+            | Guard::Bound { robot, .. }
             | Guard::Passage { robot, .. } => involved.push(robot),
             Guard::Separation { a, b, .. } => involved.extend([a, b]),
             Guard::LoopClosure { .. } => {}
@@ -945,6 +961,20 @@ fn certificates_are_sound_fig1_reach_avoid() {
         "no certificate by analogy moved a loop start"
     );
     assert_eq!(longer_loops_extend_failed_ends(&solved), 0);
+    // Its certificates are over bounds, and some keep one side of a box
+    // alone: such a clause blocks every cell on that side.
+    let one_sided = solved.learnt.iter().any(|learnt| {
+        learnt.guards.iter().any(|g| match *g {
+            Guard::Bound {
+                t, axis, upper, ..
+            } => !learnt.guards.iter().any(|h| {
+                matches!(*h, Guard::Bound { t: u, axis: a, upper: v, .. } if u == t && a == axis && v != upper)
+                    || matches!(*h, Guard::InCell { t: u, .. } if u == t)
+            }),
+            _ => false,
+        })
+    });
+    assert!(one_sided, "no certificate keeps one side of a box alone");
 }
 
 /// How many certificates `solved` learnt by analogy, and how many of them
