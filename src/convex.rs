@@ -69,8 +69,8 @@ pub enum Guard {
         to: usize,
     },
     /// Robot `robot`'s coordinate `axis` at step `t` is at most (`upper`)
-    /// or at least `at` nanometres: one side of a cell's, hull's or
-    /// passage strip's box, for a lone robot at dwell 1 (see
+    /// or at least `at` nanometres at every sample of the step: one side
+    /// of a cell's, hull's or passage strip's box, for a lone robot (see
     /// [`bounds_of`]). A certificate of such bounds holds for every cell
     /// on the same side of that line, not only the proposal's cell, so one
     /// clause blocks a robot that was as far behind or further: its literal
@@ -753,6 +753,16 @@ pub fn solve_soft_separations(
     }
 }
 
+/// The samples a [`Guard::Bound`] at step `t` holds: the step's, or the
+/// start's at step 0 (a passage's first sample, at dwell 1).
+fn bound_samples(layout: &Layout, t: usize) -> std::ops::RangeInclusive<usize> {
+    if t == 0 {
+        0..=0
+    } else {
+        layout.samples(t)
+    }
+}
+
 /// Per robot and sample (at [`held_index`]), whether a guard keeps the
 /// robot's position in a cell or a hull there. Every cell and hull lies in
 /// the workspace, so their rows imply the workspace's, which are left out
@@ -769,8 +779,8 @@ pub fn solve_soft_separations(
 fn held_in_place(world: &World, layout: &Layout, guards: &[Guard]) -> Vec<[bool; 4]> {
     let mut held = vec![[false; 4]; world.robots.len() * (layout.horizon + 1)];
     for guard in guards {
-        // A bound is one sample's (it exists at dwell 1 only, and may be
-        // at step 0, a passage's first sample).
+        // A bound holds its step's samples, or sample 0 at step 0 (a
+        // passage's first sample, at dwell 1).
         let (robot, t, samples, sides) = match *guard {
             Guard::InCell { robot, t, .. } | Guard::InHull { robot, t, .. } => {
                 (robot, t, layout.samples(t), [true; 4])
@@ -784,7 +794,7 @@ fn held_in_place(world: &World, layout: &Layout, guards: &[Guard]) -> Vec<[bool;
             } => {
                 let mut sides = [false; 4];
                 sides[2 * axis + usize::from(!upper)] = true;
-                (robot, t, t..=t, sides)
+                (robot, t, bound_samples(layout, t), sides)
             }
             _ => continue,
         };
@@ -959,13 +969,14 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
             if !included(robot) {
                 return;
             }
-            // One sample: bounds exist at dwell 1 only.
             let value = at as f64 * 1e-9;
-            let p = layout.pos(world, robot, t, axis);
-            if upper {
-                rows.le(vec![(p, 1.0)], value, Some(g));
-            } else {
-                rows.le(vec![(p, -1.0)], -value, Some(g));
+            for s in bound_samples(layout, t) {
+                let p = layout.pos(world, robot, s, axis);
+                if upper {
+                    rows.le(vec![(p, 1.0)], value, Some(g));
+                } else {
+                    rows.le(vec![(p, -1.0)], -value, Some(g));
+                }
             }
         }
         Guard::LoopClosure { horizon, k } => {
@@ -1047,15 +1058,13 @@ fn bound_of(robot: usize, t: usize, normal: [f64; 2], offset: f64) -> Option<Gua
 }
 
 /// The guard as bounds on one coordinate each ([`Guard::Bound`]), when
-/// every row it adds is one: a cell, hull or passage strip that is an
-/// axis-aligned box, at dwell 1 (where a passage's two samples are two
-/// steps). The program is the same, row for row; but a certificate's
-/// search can then keep one side of a box and drop the other, and its
-/// clause holds for every cell on that side. `None` for any other guard.
+/// every row it adds is one: a cell or hull that is an axis-aligned box,
+/// or the strip of a passage across an axis-aligned edge at dwell 1
+/// (where its two samples are two steps'). The program is the same, row
+/// for row; but a certificate's search can then keep one side of a box
+/// and drop the other, and its clause holds for every cell on that side.
+/// `None` for any other guard.
 pub fn bounds_of(world: &World, guard: &Guard) -> Option<Vec<Guard>> {
-    if world.planner.dwell != 1 {
-        return None;
-    }
     let planes = |robot: usize, t: usize, planes: &[crate::world::HalfPlane]| {
         planes
             .iter()
@@ -1065,7 +1074,7 @@ pub fn bounds_of(world: &World, guard: &Guard) -> Option<Vec<Guard>> {
     match *guard {
         Guard::InCell { robot, t, cell } => planes(robot, t, &world.cells[cell].inner),
         Guard::InHull { robot, t, hull } => planes(robot, t, &world.hulls[hull].inner),
-        Guard::Passage { robot, t, from, to } => {
+        Guard::Passage { robot, t, from, to } if world.planner.dwell == 1 => {
             let strip = passage_strip(world, from, to)?;
             [t - 1, t]
                 .into_iter()

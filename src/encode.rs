@@ -147,7 +147,7 @@ pub struct Encoding<'w> {
     /// certificate about the hull ([`Guard::InHull`]) blocks every member.
     hull: HashMap<(usize, usize, usize), Lit>,
     /// Bound literals per (robot, t, axis, upper, nanometres), for a lone
-    /// robot at dwell 1 ([`Guard::Bound`]): implied by every cell and
+    /// robot ([`Guard::Bound`]): implied by every cell and
     /// passage that keeps the robot on that side of the line, and by the
     /// tighter bounds on the same side, so that a certificate of bounds
     /// blocks every proposal whose cells keep the robot there.
@@ -1417,11 +1417,14 @@ impl<'w> Encoding<'w> {
 /// The values of [`Guard::Bound`] literals, per axis and side, ascending:
 /// the sides of every cell's box (`boxes`, its planning polygon's) and of
 /// the bounds every cell, hull and passage gives ([`crate::convex::bounds_of`]).
-/// Only a lone robot at dwell 1 has them: its certificates are searched
-/// over bounds (see `Search::plan_alone`).
+/// Only a lone robot has them: its certificates are searched over bounds
+/// (see `Search::plan_alone`). Teams keep cells: in a trace of cross
+/// N = 2 k = 5 at dwell 1, only 14 of 391 certificates would have been
+/// blocked by the bounds of an earlier one (against 304 of 2223 on Table
+/// I k = 8, counted the same way).
 fn bound_levels(world: &World, boxes: &[[f64; 4]]) -> [[Vec<i64>; 2]; 2] {
     let mut levels: [[Vec<i64>; 2]; 2] = Default::default();
-    if world.robots.len() != 1 || world.planner.dwell != 1 {
+    if world.robots.len() != 1 {
         return levels;
     }
     let nm = crate::convex::nanometres;
