@@ -766,8 +766,8 @@ fn bound_samples(layout: &Layout, t: usize) -> std::ops::RangeInclusive<usize> {
 /// Per robot and sample (at [`held_index`]), whether a guard keeps the
 /// robot's position in a cell or a hull there. Every cell and hull lies in
 /// the workspace (and a [`Guard::Bound`] is a side of one), so their rows
-/// imply the workspace's, which are left out there: the same feasible set with fewer rows. Each program got 5–12 %
-/// faster (Table I at dwell 1 with `--loop last`, medians of three runs,
+/// imply the workspace's, which are left out there: the same feasible
+/// set with fewer rows. Each program got 5–12 % faster (Table I at dwell 1 with `--loop last`, medians of three runs,
 /// every row but k = 8; Table II 11–15 %); the Farkas rays change with the
 /// rows, and with them the search's path (k = 8: 292 → 493 iterations,
 /// 6.1 → 11.0 s; Table I with any loop k = 2..7 20.9 → 17.5 s, and k = 8

@@ -210,7 +210,7 @@ impl<'w> Encoding<'w> {
             .flat_map(|&(j, k)| (0..4).map(move |dir| (j, k, dir)))
             .filter(|&(j, k, dir)| !separation_fits(&inner_boxes[j], &inner_boxes[k], dir, eps))
             .collect();
-        let levels_boxes = inner_boxes.clone();
+        let levels = bound_levels(world, &inner_boxes);
         let mut enc = Encoding {
             world,
             solver: Solver::new(),
@@ -230,7 +230,7 @@ impl<'w> Encoding<'w> {
             guard_of: HashMap::new(),
             hull: HashMap::new(),
             bound: HashMap::new(),
-            levels: bound_levels(world, &levels_boxes),
+            levels,
             patterns: vec![],
             loop_patterns: vec![],
             robot_class: robot_classes(world),
@@ -378,8 +378,8 @@ impl<'w> Encoding<'w> {
                 }
             }
         }
-        for (j, b) in self.inner_boxes.clone().iter().enumerate() {
-            let cell = self.pi[i][t][j];
+        for j in 0..self.inner_boxes.len() {
+            let (cell, b) = (self.pi[i][t][j], self.inner_boxes[j]);
             let sides = [
                 (0, false, b[0]),
                 (0, true, b[1]),
