@@ -1428,7 +1428,10 @@ fn farkas_support(
 /// weights. The run starts as long as the guards with at least 1 % of the
 /// largest weight and doubles until it is infeasible (the whole set is
 /// known to be), then is bisected: runs grow, so infeasibility grows with
-/// them. A guard of an interior-point ray can carry little weight and
+/// them. When those heavy guards are infeasible, the run one shorter is
+/// tried first: in a trace of Table I k = 8 at dwell 1 the heavy guards
+/// were the run in 109 of 155 certificates, and then two programs settle
+/// it instead of a bisection's log₂ n. A guard of an interior-point ray can carry little weight and
 /// still be needed, so where one threshold's support is feasible the next
 /// threshold's is often most of the set; the run finds the few guards in
 /// about log₂ n programs, where a deletion filter over that support takes
@@ -1470,6 +1473,16 @@ fn ranked_support(
         } else {
             feasible = n;
             n *= 2;
+        }
+    }
+    // Most often the heavy guards are the run: one program confirms that
+    // none of them can go, where the bisection would take log₂ of their
+    // number.
+    if infeasible == heavy && feasible + 1 < infeasible {
+        if still_infeasible(&run(infeasible - 1)) {
+            infeasible -= 1;
+        } else {
+            feasible = infeasible - 1;
         }
     }
     while feasible + 1 < infeasible {
@@ -1680,19 +1693,60 @@ fn first_heavy_step(guards: &[Guard], set: &[usize], weights: &[f64]) -> Option<
         .min()
 }
 
+/// The last step of the guards of `set` that carry at least
+/// [`PREFIX_HEAVY_FRACTION`] of the ray's largest weight (`weights` in
+/// `set`'s order); `None` without weights.
+fn last_heavy_step(guards: &[Guard], set: &[usize], weights: &[f64]) -> Option<usize> {
+    let max = largest_weight(set, weights)?;
+    set.iter()
+        .zip(weights)
+        .filter(|(_, &w)| w >= PREFIX_HEAVY_FRACTION * max)
+        .map(|(&g, _)| guards[g].time())
+        .max()
+}
+
+/// The fraction of a Farkas ray's largest weight above which a guard is
+/// taken to mark where the shortest infeasible prefix ends.
+const PREFIX_HEAVY_FRACTION: f64 = 0.3;
+
 /// The least step n ≤ `hi` at which `infeasible(n)` holds, given that it
 /// holds at `hi` and, once it holds, at every later step (a prefix of the
-/// guards only grows). Earlier steps have usually been learnt already, so
-/// the cause is most often at the very end (a lasso that cannot close):
-/// one program of all but the last step settles that case instead of a
-/// whole bisection.
-fn least_infeasible_step(hi: usize, mut infeasible: impl FnMut(usize) -> bool) -> usize {
+/// guards only grows). `guess` (the last step the Farkas ray weighs
+/// heavily) is tried first. Earlier steps have usually been learnt
+/// already, so the cause is most often at or just before the end: all
+/// but the last step is tried next, and with `gallop` the search goes on
+/// down from the end, two steps, four, eight, and bisects only the last
+/// gap, where without it the bisection starts from step 0. For a lone
+/// robot, galloping took Table I k = 8 at dwell 1 from 4206 to 4118
+/// programs (k = 2 671 → 645); in teams it cost (cross N = 2 k = 5 at
+/// dwell 1 2678 → 2740), and the guess alone paid a little (2682 →
+/// 2678).
+fn least_infeasible_step(
+    hi: usize,
+    guess: Option<usize>,
+    gallop: bool,
+    mut infeasible: impl FnMut(usize) -> bool,
+) -> usize {
     let (mut lo, mut hi) = (0usize, hi);
-    if hi > 0 {
-        if infeasible(hi - 1) {
-            hi -= 1;
+    if let Some(g) = guess.filter(|&g| g < hi) {
+        if infeasible(g) {
+            hi = g;
         } else {
-            lo = hi;
+            lo = g + 1;
+        }
+    }
+    let mut stride = 1;
+    while lo < hi {
+        let probe = hi.saturating_sub(stride).max(lo);
+        if infeasible(probe) {
+            hi = probe;
+            if !gallop {
+                break;
+            }
+            stride *= 2;
+        } else {
+            lo = probe + 1;
+            break;
         }
     }
     while lo < hi {
@@ -1833,7 +1887,11 @@ pub fn certificate(
         .filter(|w| w.len() == set.len())
         .map(|w| (horizon_of(&set), w.to_vec()));
     stats.purpose = Purpose::CertificatePrefix;
-    let last = least_infeasible_step(horizon_of(&set), |n| {
+    let guess = prefix_weights
+        .as_ref()
+        .and_then(|(_, w)| last_heavy_step(guards, &set, w));
+    let gallop = world.robots.len() == 1;
+    let last = least_infeasible_step(horizon_of(&set), guess, gallop, |n| {
         let p = within(&set, 0, n);
         if p.is_empty() {
             return false;
@@ -2329,7 +2387,8 @@ mod tests {
         /// The ranked support is the shortest run of the guards, heaviest
         /// weight first (`keep` before all), that holds every guard the
         /// test needs, whatever their weights; the whole set without
-        /// weights; and it costs at most about 2 log₂ n programs.
+        /// weights; and it costs at most about 2 log₂ n programs, two
+        /// when the heavy guards are the run.
         #[test]
         fn the_ranked_support_is_the_shortest_infeasible_run(
             weights in proptest::collection::vec(0.0f64..1.0, 1..40),
@@ -2366,8 +2425,17 @@ mod tests {
             if let Some(k) = keep {
                 proptest::prop_assert!(found.contains(&k));
             }
-            let bound = 2 * (usize::BITS - n.leading_zeros()) as usize + 1;
+            let bound = 2 * (usize::BITS - n.leading_zeros()) as usize + 2;
             proptest::prop_assert!(programs <= bound, "{programs} programs for {n} guards");
+            // When the guards of at least 1 % of the largest weight are
+            // the run, two programs find it (one when it is one guard).
+            let heavy = order
+                .iter()
+                .filter(|&&i| rank(i) >= SUPPORT_THRESHOLDS[0] * max)
+                .count();
+            if max > 0.0 && heavy == expected_len {
+                proptest::prop_assert!(programs <= 2, "{programs} programs for the heavy run");
+            }
         }
     }
 
@@ -2375,7 +2443,8 @@ mod tests {
         /// The searches of a window's last and first step find the step
         /// where a monotone test turns, whatever the guess (right, wrong,
         /// out of range or none), in about log₂ n programs; a right guess
-        /// of the first step takes at most two.
+        /// of either step takes at most two, and without a guess a prefix
+        /// infeasible only at its end takes one.
         #[test]
         fn the_window_searches_find_the_turning_step(
             hi in 0usize..60,
@@ -2388,13 +2457,21 @@ mod tests {
             let guess = offset.map(|d| (turn as i64 + d).max(0) as usize);
             let bound = 2 * (usize::BITS - hi.leading_zeros()) as usize + 3;
             // Prefixes up to n: infeasible from `turn` on.
-            let mut programs = 0;
-            let last = least_infeasible_step(hi, |n| {
-                programs += 1;
-                n >= turn
-            });
-            proptest::prop_assert_eq!(last, turn);
-            proptest::prop_assert!(programs <= bound, "{programs} programs up to {hi}");
+            for (prefix_guess, gallop) in [(None, false), (None, true), (guess, false), (guess, true)] {
+                let mut programs = 0;
+                let last = least_infeasible_step(hi, prefix_guess, gallop, |n| {
+                    programs += 1;
+                    n >= turn
+                });
+                proptest::prop_assert_eq!(last, turn);
+                proptest::prop_assert!(programs <= bound, "{programs} programs up to {hi}");
+                if prefix_guess.is_some_and(|g| g == turn) && turn < hi {
+                    proptest::prop_assert!(programs <= 2, "{programs} programs for a right guess");
+                }
+                if prefix_guess.is_none() && turn == hi && hi > 0 {
+                    proptest::prop_assert_eq!(programs, 1);
+                }
+            }
             // Windows from n to `hi`: infeasible up to `turn`.
             let mut programs = 0;
             let first = greatest_infeasible_start(hi, guess, |n| {
