@@ -1431,11 +1431,11 @@ fn farkas_support(
 /// them. When those heavy guards are infeasible, the run one shorter is
 /// tried first: in a trace of Table I k = 8 at dwell 1 the heavy guards
 /// were the run in 109 of 155 certificates, and then two programs settle
-/// it instead of a bisection's log₂ n. A guard of an interior-point ray can carry little weight and
-/// still be needed, so where one threshold's support is feasible the next
-/// threshold's is often most of the set; the run finds the few guards in
-/// about log₂ n programs, where a deletion filter over that support takes
-/// one per guard.
+/// it instead of a bisection's log₂ n. A guard of an interior-point ray
+/// can carry little weight and still be needed, so where one threshold's
+/// support is feasible the next threshold's is often most of the set; the
+/// run finds the few guards in about log₂ n programs, where a deletion
+/// filter over that support takes one per guard.
 fn ranked_support(
     set: &[usize],
     weights: &[f64],
