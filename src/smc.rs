@@ -984,9 +984,9 @@ impl Search<'_, '_> {
     /// ([`crate::analogy`]) solves fewer programs (Table I at dwell 1,
     /// k = 2..8: 19842 → 14381). In teams, before the analogies were used
     /// there, dropping these cost cross at dwell 1 175.9 → 208.8 s over
-    /// three robot orders; whether they still pay beside the analogies was
-    /// not measured in one pair of sweeps (see "Loop starts by analogy" in
-    /// the README).
+    /// three robot orders; beside the analogies, dropping them was a wash
+    /// (all runs 127.1 → 124.9 s, the rows' medians 38.4 → 40.7 s; see
+    /// "Prefixes galloped from the end" in the README).
     fn learn_longer_loops(&mut self, l: usize, cert: &[Guard], proposal_len: usize) {
         let Some((_, k)) = convex::loop_closure(cert) else {
             return;
