@@ -1685,24 +1685,32 @@ const HEAVY_FRACTION: f64 = 0.1;
 /// [`HEAVY_FRACTION`] of the ray's largest weight (`weights` in `set`'s
 /// order); `None` without weights.
 fn first_heavy_step(guards: &[Guard], set: &[usize], weights: &[f64]) -> Option<usize> {
-    let max = largest_weight(set, weights)?;
-    set.iter()
-        .zip(weights)
-        .filter(|(_, &w)| w >= HEAVY_FRACTION * max)
-        .map(|(&g, _)| guards[g].time())
-        .min()
+    heavy_steps(guards, set, weights, HEAVY_FRACTION)?.min()
 }
 
 /// The last step of the guards of `set` that carry at least
 /// [`PREFIX_HEAVY_FRACTION`] of the ray's largest weight (`weights` in
 /// `set`'s order); `None` without weights.
 fn last_heavy_step(guards: &[Guard], set: &[usize], weights: &[f64]) -> Option<usize> {
+    heavy_steps(guards, set, weights, PREFIX_HEAVY_FRACTION)?.max()
+}
+
+/// The steps of the guards of `set` that carry at least `fraction` of the
+/// ray's largest weight (`weights` in `set`'s order); `None` without
+/// weights.
+fn heavy_steps<'a>(
+    guards: &'a [Guard],
+    set: &'a [usize],
+    weights: &'a [f64],
+    fraction: f64,
+) -> Option<impl Iterator<Item = usize> + 'a> {
     let max = largest_weight(set, weights)?;
-    set.iter()
-        .zip(weights)
-        .filter(|(_, &w)| w >= PREFIX_HEAVY_FRACTION * max)
-        .map(|(&g, _)| guards[g].time())
-        .max()
+    Some(
+        set.iter()
+            .zip(weights)
+            .filter(move |(_, &w)| w >= fraction * max)
+            .map(|(&g, _)| guards[g].time()),
+    )
 }
 
 /// The fraction of a Farkas ray's largest weight above which a guard is
