@@ -969,7 +969,7 @@ fn guard_rows(world: &World, layout: &Layout, guard: &Guard, g: usize, rows: &mu
             if !included(robot) {
                 return;
             }
-            let value = at as f64 * 1e-9;
+            let value = metres_of(at);
             for s in bound_samples(layout, t) {
                 let p = layout.pos(world, robot, s, axis);
                 if upper {
@@ -1037,6 +1037,11 @@ fn passage_strip(world: &World, from: usize, to: usize) -> Option<[([f64; 2], f6
 /// A length in whole nanometres, as [`Guard::Bound`] keeps it.
 pub fn nanometres(value: f64) -> i64 {
     (value * 1e9).round() as i64
+}
+
+/// The length in metres of one kept in whole nanometres ([`nanometres`]).
+pub fn metres_of(nanometres: i64) -> f64 {
+    nanometres as f64 * 1e-9
 }
 
 /// The [`Guard::Bound`]s of one half-plane `normal · p ≤ offset` of robot

@@ -14,7 +14,7 @@
 //! images of one-robot patterns only: those of pairs cost the search more
 //! iterations than they saved (see the README, "After the symmetric images").
 
-use crate::convex::Guard;
+use crate::convex::{self, Guard};
 use crate::world::geometry::HalfPlane;
 use crate::world::World;
 
@@ -84,7 +84,7 @@ impl Symmetry {
                 at,
             } => {
                 let (image, flip) = self.axes[axis];
-                let d = at as f64 * 1e-9 - self.centre[axis];
+                let d = convex::metres_of(at) - self.centre[axis];
                 let value = self.centre[image] + if flip { -d } else { d };
                 // The image of a cell's side is the image cell's side, to
                 // rounding: the same nanometre unless a bound lies half way
@@ -95,7 +95,7 @@ impl Symmetry {
                     t,
                     axis: image,
                     upper: upper != flip,
-                    at: crate::convex::nanometres(value),
+                    at: convex::nanometres(value),
                 }
             }
             closure @ Guard::LoopClosure { .. } => closure,
