@@ -20,11 +20,10 @@
 //! shortest infeasible prefix of time (the dynamics are causal, so later
 //! constraints cannot matter to it).
 
+mod block_solver;
+
 use crate::world::World;
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use block_solver::{BlockOutcome, SolverCache};
 use std::time::{Duration, Instant};
 
 /// The convex meaning of one guard literal.
@@ -359,7 +358,7 @@ pub struct ProgramsFor {
 
 /// Counters for the convex side, for the solver statistics, and the recent
 /// solutions that spare programs (keep one per search).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub struct ConvexStats {
     /// Number of LP solves.
     pub solves: usize,
@@ -373,6 +372,8 @@ pub struct ConvexStats {
     pub by_purpose: Vec<ProgramsFor>,
     /// Solutions of recent blocks, tried on a block before it is solved (see [`RecentSolutions`]).
     recent: RecentSolutions,
+    /// Clarabel solvers set up for recent blocks' rows (see [`block_solver`]).
+    solvers: SolverCache,
 }
 
 /// What a variable of a program is, whatever the program's horizon and
@@ -682,8 +683,7 @@ pub fn solve(world: &World, query: &Query, stats: &mut ConvexStats) -> LpOutcome
         guard_rows(world, &layout, guard, g, &mut rows);
     }
     let reuse = !query.objective;
-    let recent = &mut stats.recent;
-    let outcome = run_clarabel(world, &layout, &rows, query.guards.len(), recent, reuse);
+    let outcome = run_clarabel(world, &layout, &rows, query.guards.len(), stats, reuse);
     let elapsed = start.elapsed();
     stats.count(elapsed);
     if query.objective && matches!(outcome, LpOutcome::Feasible(_)) {
@@ -738,14 +738,7 @@ pub fn solve_soft_separations(
         }
     }
     layout.slacks = first_slack..layout.n_vars;
-    let outcome = run_clarabel(
-        world,
-        &layout,
-        &rows,
-        guards.len(),
-        &mut stats.recent,
-        false,
-    );
+    let outcome = run_clarabel(world, &layout, &rows, guards.len(), stats, false);
     stats.count(start.elapsed());
     match outcome {
         LpOutcome::Feasible(traj) => Some(traj),
@@ -1091,17 +1084,20 @@ pub fn bounds_of(world: &World, guard: &Guard) -> Option<Vec<Guard>> {
 }
 
 /// Solves the rows block by block. Every block solved feasible is
-/// remembered in `recent`; with `reuse` (a feasibility program, where any
-/// feasible point will do), a block that a remembered solution satisfies is
-/// not solved.
+/// remembered in `stats`' recent solutions; with `reuse` (a feasibility
+/// program, where any feasible point will do), a block that a remembered
+/// solution satisfies is not solved.
 fn run_clarabel(
     world: &World,
     layout: &Layout,
     rows: &Rows,
     n_guards: usize,
-    recent: &mut RecentSolutions,
+    stats: &mut ConvexStats,
     reuse: bool,
 ) -> LpOutcome {
+    let ConvexStats {
+        recent, solvers, ..
+    } = stats;
     let n = layout.n_vars;
     let mut q = vec![0.0; n];
     if layout.with_objective {
@@ -1138,7 +1134,8 @@ fn run_clarabel(
                 continue;
             }
         }
-        let local = solve_block(&all, n_eq, &block, &q);
+        let q_block: Vec<f64> = block.vars.iter().map(|&v| q[v]).collect();
+        let local = solvers.solve(&all, n_eq, &block.vars, &block.rows, &q_block);
         match local {
             BlockOutcome::Solved(values) => {
                 let known = keys
@@ -1152,7 +1149,7 @@ fn run_clarabel(
             }
             BlockOutcome::Infeasible(z) => {
                 let mut weights = vec![0.0; n_guards];
-                for (&r, z) in block.rows.iter().zip(z) {
+                for (r, z) in z {
                     if let Some(g) = all[r].2 {
                         weights[g] = f64::max(weights[g], z.abs());
                     }
@@ -1244,73 +1241,6 @@ fn independent_blocks(n: usize, rows: &[&Row]) -> Vec<Block> {
 /// vertical edge's half-plane) links nothing.
 fn linked(terms: &[(usize, f64)]) -> impl Iterator<Item = usize> + '_ {
     terms.iter().filter(|&&(_, c)| c != 0.0).map(|&(v, _)| v)
-}
-
-/// What clarabel said about one block.
-enum BlockOutcome {
-    /// The block's variable values, in the order of [`Block::vars`].
-    Solved(Vec<f64>),
-    /// The Farkas ray's entries, in the order of [`Block::rows`].
-    Infeasible(Vec<f64>),
-    Failed(String),
-}
-
-fn solve_block(rows: &[&Row], n_eq: usize, block: &Block, q_full: &[f64]) -> BlockOutcome {
-    let n = block.vars.len();
-    let m = block.rows.len();
-    let (mut ri, mut ci, mut vals, mut b) = (vec![], vec![], vec![], vec![]);
-    let mut eq_rows = 0;
-    for (k, &r) in block.rows.iter().enumerate() {
-        let (terms, rhs, _) = rows[r];
-        if r < n_eq {
-            eq_rows += 1;
-        }
-        for &(c, v) in terms.iter().filter(|&&(_, v)| v != 0.0) {
-            // Every variable a row links is in the row's block, whose
-            // variables are sorted.
-            let Ok(local) = block.vars.binary_search(&c) else {
-                return BlockOutcome::Failed(format!("variable {c} outside its row's block"));
-            };
-            ri.push(k);
-            ci.push(local);
-            vals.push(v);
-        }
-        b.push(*rhs);
-    }
-    let a = CscMatrix::new_from_triplets(m, n, ri, ci, vals);
-    let p = CscMatrix::<f64>::zeros((n, n));
-    let q: Vec<f64> = block.vars.iter().map(|&v| q_full[v]).collect();
-    let cones = [
-        SupportedConeT::ZeroConeT(eq_rows),
-        SupportedConeT::NonnegativeConeT(m - eq_rows),
-    ];
-    // Settings are valid by construction (defaults with verbosity off), so
-    // `build` cannot fail. Iterative refinement of the KKT solves is off: it
-    // cost a third of the time (fig1-reach-avoid at 5 integrators, dwell 4:
-    // 1.53 s → 0.97 s of CPU, the same 171 LPs with the same answers), a plan
-    // is re-checked independently anyway, and a certificate is confirmed by
-    // re-solving it.
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .presolve_enable(false)
-        .iterative_refinement_enable(false)
-        .build()
-        .expect("default clarabel settings are valid");
-    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
-        Ok(s) => s,
-        Err(e) => return BlockOutcome::Failed(format!("clarabel setup: {e}")),
-    };
-    solver.solve();
-    let solution = &solver.solution;
-    match solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            BlockOutcome::Solved(solution.x.clone())
-        }
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            BlockOutcome::Infeasible(solution.z.clone())
-        }
-        other => BlockOutcome::Failed(format!("clarabel status {other:?}")),
-    }
 }
 
 /// Whether these guards are infeasible together, over the robots they involve
@@ -2342,7 +2272,7 @@ mod tests {
             &layout,
             &rows,
             guards.len(),
-            &mut RecentSolutions::default(),
+            &mut ConvexStats::default(),
             false,
         );
         (matches!(outcome, LpOutcome::Feasible(_)), n_rows)
@@ -2619,7 +2549,7 @@ mod tests {
             &layout,
             &rows,
             3,
-            &mut RecentSolutions::default(),
+            &mut ConvexStats::default(),
             false,
         ) {
             LpOutcome::Infeasible { weights } => {
@@ -2639,7 +2569,7 @@ mod tests {
                 &layout,
                 &rows,
                 3,
-                &mut RecentSolutions::default(),
+                &mut ConvexStats::default(),
                 false
             ),
             LpOutcome::Feasible(_)

@@ -1,0 +1,406 @@
+//! One block of a program, solved by clarabel with its rows in a canonical
+//! order, reusing a solver already set up for the same rows.
+//!
+//! A search solves thousands of small programs, and most share their rows
+//! with one solved shortly before, but for the right-hand sides: a lone
+//! robot's guards are bounds on its position (a side of a box), which take
+//! the place of the workspace's rows at their step and keep their terms,
+//! and the dynamics and the state and input bounds are the same at every
+//! horizon. Setting a clarabel solver up (equilibration, the KKT matrix's
+//! ordering and symbolic factorisation) was a sixth of Table I k = 8's time,
+//! in a profile. So a block's rows are sorted into a canonical order, an
+//! inequality repeated with the same terms is kept once at its tightest
+//! right-hand side, and a solver set up for the same terms and objective is
+//! given the new right-hand side alone (`update_b`). Clarabel starts every
+//! solve from its default point, so the answer is the one a new solver
+//! gives for the same canonical rows; the cache only saves the set-up.
+
+use super::Row;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use std::collections::VecDeque;
+use std::hash::{Hash, Hasher};
+
+/// What clarabel said about one block.
+pub(super) enum BlockOutcome {
+    /// The block's variable values, in the order of its variables.
+    Solved(Vec<f64>),
+    /// The Farkas ray's entries, each with the row (an index into the
+    /// program's rows) it belongs to; a row merged into a tighter one with
+    /// the same terms has none.
+    Infeasible(Vec<(usize, f64)>),
+    Failed(String),
+}
+
+/// How many set-up solvers [`SolverCache`] keeps, the least recently used
+/// going first. In traces of Table I k = 8 and cross N = 2 k = 5 at dwell
+/// 1, 86 % and 90 % of the blocks solved had the terms of one of the last
+/// 64 (91 % of both with 256).
+pub(super) const SOLVERS_KEPT: usize = 64;
+
+/// Set-up clarabel solvers by their rows' terms and objective, most
+/// recently used first.
+#[derive(Default)]
+pub(super) struct SolverCache {
+    entries: VecDeque<CachedSolver>,
+    /// Blocks answered by a kept solver, and blocks set up anew.
+    pub(super) hits: usize,
+    pub(super) misses: usize,
+}
+
+impl std::fmt::Debug for SolverCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SolverCache")
+            .field("kept", &self.entries.len())
+            .field("hits", &self.hits)
+            .field("misses", &self.misses)
+            .finish()
+    }
+}
+
+struct CachedSolver {
+    hash: u64,
+    shape: Vec<u64>,
+    solver: DefaultSolver<f64>,
+}
+
+/// A block's rows in canonical order: the equalities, then the
+/// inequalities, each sorted by their terms, an inequality whose terms
+/// repeat kept once.
+struct Canonical {
+    /// The block's size, objective and every row's terms, flattened: what
+    /// a kept solver must match.
+    shape: Vec<u64>,
+    hash: u64,
+    /// Each canonical row's program row.
+    origin: Vec<usize>,
+    /// Each canonical row's right-hand side.
+    b: Vec<f64>,
+    n_eq: usize,
+    /// Every row's terms over the block's variables (local indices), one
+    /// after the other, and where each canonical row's end.
+    terms: Vec<(usize, f64)>,
+    ends: Vec<usize>,
+}
+
+/// One row while it is sorted: whether it is an inequality, its terms
+/// (`start..end` of the flattened terms), right-hand side and program row.
+#[derive(Clone, Copy)]
+struct Span {
+    inequality: bool,
+    start: usize,
+    end: usize,
+    rhs: f64,
+    row: usize,
+    guarded: bool,
+}
+
+/// `block_rows` (indices into `rows`, of which the first `n_eq` are the
+/// program's equalities) over the sorted variables `vars`, with the
+/// objective `q` over them.
+fn canonical(
+    rows: &[&Row],
+    n_eq: usize,
+    vars: &[usize],
+    block_rows: &[usize],
+    q: &[f64],
+) -> Result<Canonical, String> {
+    let mut flat: Vec<(usize, f64)> = vec![];
+    let mut spans: Vec<Span> = Vec::with_capacity(block_rows.len());
+    for &r in block_rows {
+        let (terms, rhs, guard) = rows[r];
+        let start = flat.len();
+        for &(c, v) in terms.iter().filter(|&&(_, v)| v != 0.0) {
+            // Every variable a row links is in the row's block, whose
+            // variables are sorted.
+            let Ok(j) = vars.binary_search(&c) else {
+                return Err(format!("variable {c} outside its row's block"));
+            };
+            flat.push((j, v));
+        }
+        flat[start..].sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        spans.push(Span {
+            inequality: r >= n_eq,
+            start,
+            end: flat.len(),
+            rhs: *rhs,
+            row: r,
+            guarded: guard.is_some(),
+        });
+    }
+    let terms_of = |s: &Span| &flat[s.start..s.end];
+    // Equalities first (clarabel's zero cone), then by terms; among
+    // inequalities with the same terms the tightest first, and on a tie
+    // the one a guard imposes (so that the Farkas ray names it).
+    spans.sort_unstable_by(|a, b| {
+        a.inequality
+            .cmp(&b.inequality)
+            .then_with(|| cmp_terms(terms_of(a), terms_of(b)))
+            .then_with(|| {
+                if a.inequality {
+                    a.rhs.total_cmp(&b.rhs)
+                } else {
+                    std::cmp::Ordering::Equal
+                }
+            })
+            .then_with(|| b.guarded.cmp(&a.guarded))
+            .then_with(|| a.row.cmp(&b.row))
+    });
+    spans.dedup_by(|later, kept| {
+        later.inequality && kept.inequality && terms_of(later) == terms_of(kept)
+    });
+    let n_eq = spans.iter().take_while(|s| !s.inequality).count();
+    let mut shape = Vec::with_capacity(3 + q.len() + spans.len() + 2 * flat.len());
+    shape.extend([vars.len() as u64, spans.len() as u64, n_eq as u64]);
+    shape.extend(q.iter().map(|x| x.to_bits()));
+    let mut terms = Vec::with_capacity(flat.len());
+    let mut ends = Vec::with_capacity(spans.len());
+    for s in &spans {
+        shape.push((s.end - s.start) as u64);
+        for &(j, v) in terms_of(s) {
+            shape.push(j as u64);
+            shape.push(v.to_bits());
+        }
+        terms.extend_from_slice(terms_of(s));
+        ends.push(terms.len());
+    }
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    shape.hash(&mut hasher);
+    Ok(Canonical {
+        hash: hasher.finish(),
+        shape,
+        origin: spans.iter().map(|s| s.row).collect(),
+        b: spans.iter().map(|s| s.rhs).collect(),
+        n_eq,
+        terms,
+        ends,
+    })
+}
+
+fn cmp_terms(a: &[(usize, f64)], b: &[(usize, f64)]) -> std::cmp::Ordering {
+    for (x, y) in a.iter().zip(b) {
+        let order = x.0.cmp(&y.0).then(x.1.total_cmp(&y.1));
+        if order.is_ne() {
+            return order;
+        }
+    }
+    a.len().cmp(&b.len())
+}
+
+impl SolverCache {
+    /// Solves the block of `block_rows` (indices into `rows`, the first
+    /// `n_eq` of which are equalities) over the sorted variables `vars`,
+    /// minimising `q` (over the same variables).
+    pub(super) fn solve(
+        &mut self,
+        rows: &[&Row],
+        n_eq: usize,
+        vars: &[usize],
+        block_rows: &[usize],
+        q: &[f64],
+    ) -> BlockOutcome {
+        let canonical = match canonical(rows, n_eq, vars, block_rows, q) {
+            Ok(c) => c,
+            Err(e) => return BlockOutcome::Failed(e),
+        };
+        let kept = self
+            .entries
+            .iter()
+            .position(|e| e.hash == canonical.hash && e.shape == canonical.shape);
+        let mut entry = match kept.and_then(|i| self.entries.remove(i)) {
+            Some(mut entry) => {
+                if let Err(e) = entry.solver.update_b(&canonical.b) {
+                    return BlockOutcome::Failed(format!("clarabel update: {e}"));
+                }
+                self.hits += 1;
+                entry
+            }
+            None => {
+                let solver = match new_solver(&canonical, vars.len(), q) {
+                    Ok(s) => s,
+                    Err(e) => return BlockOutcome::Failed(e),
+                };
+                self.misses += 1;
+                CachedSolver {
+                    hash: canonical.hash,
+                    shape: canonical.shape,
+                    solver,
+                }
+            }
+        };
+        entry.solver.solve();
+        let solution = &entry.solver.solution;
+        let outcome = match solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                BlockOutcome::Solved(solution.x.clone())
+            }
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                BlockOutcome::Infeasible(
+                    canonical
+                        .origin
+                        .iter()
+                        .copied()
+                        .zip(solution.z.iter().copied())
+                        .collect(),
+                )
+            }
+            other => BlockOutcome::Failed(format!("clarabel status {other:?}")),
+        };
+        if self.entries.len() == SOLVERS_KEPT {
+            self.entries.pop_back();
+        }
+        self.entries.push_front(entry);
+        outcome
+    }
+}
+
+/// A clarabel solver set up for the canonical rows.
+fn new_solver(canonical: &Canonical, n: usize, q: &[f64]) -> Result<DefaultSolver<f64>, String> {
+    let m = canonical.ends.len();
+    let (mut ri, mut ci, mut vals) = (vec![], vec![], vec![]);
+    let mut start = 0;
+    for (k, &end) in canonical.ends.iter().enumerate() {
+        for &(j, v) in &canonical.terms[start..end] {
+            ri.push(k);
+            ci.push(j);
+            vals.push(v);
+        }
+        start = end;
+    }
+    let a = CscMatrix::new_from_triplets(m, n, ri, ci, vals);
+    let p = CscMatrix::<f64>::zeros((n, n));
+    let cones = [
+        SupportedConeT::ZeroConeT(canonical.n_eq),
+        SupportedConeT::NonnegativeConeT(m - canonical.n_eq),
+    ];
+    // Settings are valid by construction (defaults with verbosity off), so
+    // `build` cannot fail. Iterative refinement of the KKT solves is off: it
+    // cost a third of the time (fig1-reach-avoid at 5 integrators, dwell 4:
+    // 1.53 s → 0.97 s of CPU, the same 171 LPs with the same answers), a plan
+    // is re-checked independently anyway, and a certificate is confirmed by
+    // re-solving it. Presolve is off, and clarabel keeps structural zeros by
+    // default, so the right-hand side may be updated.
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .presolve_enable(false)
+        .iterative_refinement_enable(false)
+        .build()
+        .expect("default clarabel settings are valid");
+    DefaultSolver::new(&p, q, &a, &canonical.b, &cones, settings)
+        .map_err(|e| format!("clarabel setup: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rows of a small program over variables 0..3: x₀ + x₁ = 1,
+    /// x₁ − x₂ = 0, then `x₂ ≤ upper` (guard 0), `x₂ ≥ lower` (guard 1),
+    /// `x₀ ≤ 5` twice (the second with guard 2), and x₀, x₁ ≥ −3.
+    fn program(upper: f64, lower: f64) -> Vec<Row> {
+        vec![
+            (vec![(0, 1.0), (1, 1.0)], 1.0, None),
+            (vec![(2, -1.0), (1, 1.0)], 0.0, None),
+            (vec![(2, 1.0)], upper, Some(0)),
+            (vec![(2, -1.0)], -lower, Some(1)),
+            (vec![(0, 1.0)], 5.0, None),
+            (vec![(0, 1.0)], 5.0, Some(2)),
+            (vec![(0, -1.0)], 3.0, None),
+            (vec![(1, -1.0)], 3.0, None),
+        ]
+    }
+
+    fn solve_with(cache: &mut SolverCache, rows: &[Row]) -> BlockOutcome {
+        let refs: Vec<&Row> = rows.iter().collect();
+        let all: Vec<usize> = (0..rows.len()).collect();
+        cache.solve(&refs, 2, &[0, 1, 2], &all, &[0.0, 0.0, 0.0])
+    }
+
+    #[test]
+    fn a_kept_solver_takes_a_new_right_hand_side() {
+        let mut cache = SolverCache::default();
+        let BlockOutcome::Solved(x) = solve_with(&mut cache, &program(0.8, 0.2)) else {
+            panic!("0.2 ≤ x₂ ≤ 0.8 is feasible");
+        };
+        assert!((0.2 - 1e-6..=0.8 + 1e-6).contains(&x[2]), "{x:?}");
+        assert!((x[0] + x[1] - 1.0).abs() < 1e-6, "{x:?}");
+        // The same terms, another right-hand side: an infeasible program,
+        // answered by the solver already set up.
+        let BlockOutcome::Infeasible(ray) = solve_with(&mut cache, &program(0.2, 0.8)) else {
+            panic!("0.8 ≤ x₂ ≤ 0.2 is infeasible");
+        };
+        assert_eq!((cache.hits, cache.misses), (1, 1));
+        let weight = |row: usize| ray.iter().find(|(r, _)| *r == row).map(|(_, z)| z.abs());
+        assert!(weight(2).is_some_and(|z| z > 1e-6), "{ray:?}");
+        assert!(weight(3).is_some_and(|z| z > 1e-6), "{ray:?}");
+    }
+
+    #[test]
+    fn a_repeated_inequality_is_kept_once_with_its_guard() {
+        let mut cache = SolverCache::default();
+        let rows = program(0.2, 0.8);
+        let BlockOutcome::Infeasible(ray) = solve_with(&mut cache, &rows) else {
+            panic!("infeasible");
+        };
+        // x₀ ≤ 5 appears twice with the same right-hand side: the guarded
+        // copy stands for both.
+        assert!(ray.iter().any(|(r, _)| *r == 5), "{ray:?}");
+        assert!(!ray.iter().any(|(r, _)| *r == 4), "{ray:?}");
+        assert_eq!(ray.len(), rows.len() - 1);
+    }
+
+    #[test]
+    fn a_tighter_repeat_replaces_the_looser() {
+        let mut rows = program(0.8, 0.2);
+        // x₀ ≤ −4 with the terms of x₀ ≤ 5: only the tighter row is kept,
+        // and with x₀ ≥ −3 the program is infeasible.
+        rows[5].1 = -4.0;
+        let mut cache = SolverCache::default();
+        let BlockOutcome::Infeasible(ray) = solve_with(&mut cache, &rows) else {
+            panic!("x₀ ≤ −4 and x₀ ≥ −3 are infeasible");
+        };
+        assert!(!ray.iter().any(|(r, _)| *r == 4), "{ray:?}");
+        let weight = |row: usize| {
+            ray.iter()
+                .find(|(r, _)| *r == row)
+                .map_or(0.0, |(_, z)| z.abs())
+        };
+        assert!(weight(5) > 1e-6 && weight(6) > 1e-6, "{ray:?}");
+    }
+
+    /// The answer as bits, to compare a kept solver's with a new one's.
+    fn bits(outcome: &BlockOutcome) -> (u8, Vec<u64>) {
+        match outcome {
+            BlockOutcome::Solved(x) => (0, x.iter().map(|v| v.to_bits()).collect()),
+            BlockOutcome::Infeasible(z) => (
+                1,
+                z.iter()
+                    .flat_map(|&(r, v)| [r as u64, v.to_bits()])
+                    .collect(),
+            ),
+            BlockOutcome::Failed(_) => (2, vec![]),
+        }
+    }
+
+    proptest::proptest! {
+        /// A kept solver gives the very answer a new one gives, whatever the
+        /// programs before it: the cache saves the set-up and nothing else.
+        #[test]
+        fn a_kept_solver_answers_as_a_new_one(
+            bounds in proptest::collection::vec((-2.0f64..2.0, -2.0f64..2.0), 1..8),
+        ) {
+            let mut kept = SolverCache::default();
+            for &(upper, lower) in &bounds {
+                let rows = program(upper, lower);
+                let with_kept = solve_with(&mut kept, &rows);
+                let fresh = solve_with(&mut SolverCache::default(), &rows);
+                proptest::prop_assert_eq!(bits(&with_kept), bits(&fresh));
+                let feasible = lower <= upper;
+                proptest::prop_assert_eq!(matches!(fresh, BlockOutcome::Solved(_)), feasible);
+            }
+            proptest::prop_assert_eq!(kept.misses, 1);
+        }
+    }
+}
