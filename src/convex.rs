@@ -1120,6 +1120,13 @@ fn run_clarabel(
     // and y axes of every robot fall apart, and an infeasible program is
     // often decided by its first block at a fraction of the cost.
     let blocks = independent_blocks(n, &all);
+    // A lone robot's guards are bounds, often several on one side of its
+    // position at a step (a cell's and a hull's): kept once, its programs
+    // share their rows far more often (see `block_solver`). In a team the
+    // repeated rows are separations, and the Farkas ray that orders the
+    // pairs and hints moves with them (cross N = 8: 3517 → 4188 programs),
+    // so they stay.
+    let merge_repeats = world.robots.len() == 1;
     for block in blocks {
         // A variable no row constrains, at no cost: any value will do.
         if block.rows.is_empty() && block.vars.iter().all(|&v| q[v] == 0.0) {
@@ -1135,7 +1142,14 @@ fn run_clarabel(
             }
         }
         let q_block: Vec<f64> = block.vars.iter().map(|&v| q[v]).collect();
-        let local = solvers.solve(&all, n_eq, &block.vars, &block.rows, &q_block);
+        let local = solvers.solve(
+            &all,
+            n_eq,
+            &block.vars,
+            &block.rows,
+            &q_block,
+            merge_repeats,
+        );
         match local {
             BlockOutcome::Solved(values) => {
                 let known = keys

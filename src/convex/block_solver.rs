@@ -28,8 +28,8 @@ pub(super) enum BlockOutcome {
     /// The block's variable values, in the order of its variables.
     Solved(Vec<f64>),
     /// The Farkas ray's entries, each with the row (an index into the
-    /// program's rows) it belongs to; a row merged into a tighter one with
-    /// the same terms has none.
+    /// program's rows) it belongs to; a row dropped for a tighter one with
+    /// the same terms has none, and rows as tight share their row's.
     Infeasible(Vec<(usize, f64)>),
     Failed(String),
 }
@@ -76,6 +76,10 @@ struct Canonical {
     hash: u64,
     /// Each canonical row's program row.
     origin: Vec<usize>,
+    /// Program rows dropped as the same inequality as a canonical row
+    /// (the same terms and right-hand side), with that row's index: the
+    /// Farkas ray's weight on that row is shared out between them.
+    ties: Vec<(usize, usize)>,
     /// Each canonical row's right-hand side.
     b: Vec<f64>,
     n_eq: usize,
@@ -99,13 +103,15 @@ struct Span {
 
 /// `block_rows` (indices into `rows`, of which the first `n_eq` are the
 /// program's equalities) over the sorted variables `vars`, with the
-/// objective `q` over them.
+/// objective `q` over them; with `merge_repeats`, an inequality whose
+/// terms repeat is kept once.
 fn canonical(
     rows: &[&Row],
     n_eq: usize,
     vars: &[usize],
     block_rows: &[usize],
     q: &[f64],
+    merge_repeats: bool,
 ) -> Result<Canonical, String> {
     let mut flat: Vec<(usize, f64)> = vec![];
     let mut spans: Vec<Span> = Vec::with_capacity(block_rows.len());
@@ -148,9 +154,26 @@ fn canonical(
             .then_with(|| b.guarded.cmp(&a.guarded))
             .then_with(|| a.row.cmp(&b.row))
     });
-    spans.dedup_by(|later, kept| {
-        later.inequality && kept.inequality && terms_of(later) == terms_of(kept)
-    });
+    // An inequality with the terms of the one before it is dropped; if it
+    // is as tight, it stands in the same row (`ties`).
+    let mut kept: Vec<Span> = Vec::with_capacity(spans.len());
+    let mut ties: Vec<(usize, usize)> = vec![];
+    for span in spans {
+        match kept.last() {
+            Some(last)
+                if merge_repeats
+                    && span.inequality
+                    && last.inequality
+                    && terms_of(&span) == terms_of(last) =>
+            {
+                if span.rhs == last.rhs {
+                    ties.push((kept.len() - 1, span.row));
+                }
+            }
+            _ => kept.push(span),
+        }
+    }
+    let spans = kept;
     let n_eq = spans.iter().take_while(|s| !s.inequality).count();
     let mut shape = Vec::with_capacity(3 + q.len() + spans.len() + 2 * flat.len());
     shape.extend([vars.len() as u64, spans.len() as u64, n_eq as u64]);
@@ -172,6 +195,7 @@ fn canonical(
         hash: hasher.finish(),
         shape,
         origin: spans.iter().map(|s| s.row).collect(),
+        ties,
         b: spans.iter().map(|s| s.rhs).collect(),
         n_eq,
         terms,
@@ -192,7 +216,10 @@ fn cmp_terms(a: &[(usize, f64)], b: &[(usize, f64)]) -> std::cmp::Ordering {
 impl SolverCache {
     /// Solves the block of `block_rows` (indices into `rows`, the first
     /// `n_eq` of which are equalities) over the sorted variables `vars`,
-    /// minimising `q` (over the same variables).
+    /// minimising `q` (over the same variables). With `merge_repeats`, an
+    /// inequality whose terms repeat is one row at its tightest: the same
+    /// feasible set, but another Farkas ray (an interior point's barrier
+    /// counts a repeated row twice).
     pub(super) fn solve(
         &mut self,
         rows: &[&Row],
@@ -200,8 +227,9 @@ impl SolverCache {
         vars: &[usize],
         block_rows: &[usize],
         q: &[f64],
+        merge_repeats: bool,
     ) -> BlockOutcome {
-        let canonical = match canonical(rows, n_eq, vars, block_rows, q) {
+        let canonical = match canonical(rows, n_eq, vars, block_rows, q, merge_repeats) {
             Ok(c) => c,
             Err(e) => return BlockOutcome::Failed(e),
         };
@@ -237,14 +265,16 @@ impl SolverCache {
                 BlockOutcome::Solved(solution.x.clone())
             }
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                BlockOutcome::Infeasible(
-                    canonical
-                        .origin
-                        .iter()
-                        .copied()
-                        .zip(solution.z.iter().copied())
-                        .collect(),
-                )
+                // A row as the program's duplicated rows, whose weight an
+                // interior-point ray shares out evenly between them.
+                let mut copies = vec![1.0; canonical.origin.len()];
+                for &(i, _) in &canonical.ties {
+                    copies[i] += 1.0;
+                }
+                let z: Vec<f64> = solution.z.iter().zip(&copies).map(|(z, c)| z / c).collect();
+                let rows = canonical.origin.iter().copied().zip(z.iter().copied());
+                let tied = canonical.ties.iter().map(|&(i, row)| (row, z[i]));
+                BlockOutcome::Infeasible(rows.chain(tied).collect())
             }
             other => BlockOutcome::Failed(format!("clarabel status {other:?}")),
         };
@@ -313,9 +343,13 @@ mod tests {
     }
 
     fn solve_with(cache: &mut SolverCache, rows: &[Row]) -> BlockOutcome {
+        solve_merging(cache, rows, true)
+    }
+
+    fn solve_merging(cache: &mut SolverCache, rows: &[Row], merge_repeats: bool) -> BlockOutcome {
         let refs: Vec<&Row> = rows.iter().collect();
         let all: Vec<usize> = (0..rows.len()).collect();
-        cache.solve(&refs, 2, &[0, 1, 2], &all, &[0.0, 0.0, 0.0])
+        cache.solve(&refs, 2, &[0, 1, 2], &all, &[0.0, 0.0, 0.0], merge_repeats)
     }
 
     #[test]
@@ -338,17 +372,38 @@ mod tests {
     }
 
     #[test]
-    fn a_repeated_inequality_is_kept_once_with_its_guard() {
+    fn a_repeated_inequality_is_one_row_weighed_for_both() {
         let mut cache = SolverCache::default();
         let rows = program(0.2, 0.8);
         let BlockOutcome::Infeasible(ray) = solve_with(&mut cache, &rows) else {
             panic!("infeasible");
         };
-        // x₀ ≤ 5 appears twice with the same right-hand side: the guarded
-        // copy stands for both.
-        assert!(ray.iter().any(|(r, _)| *r == 5), "{ray:?}");
-        assert!(!ray.iter().any(|(r, _)| *r == 4), "{ray:?}");
-        assert_eq!(ray.len(), rows.len() - 1);
+        // x₀ ≤ 5 appears twice with the same right-hand side: one row of
+        // the program stands for both, and its weight is shared equally.
+        let weight = |row: usize| ray.iter().find(|(r, _)| *r == row).map(|(_, z)| *z);
+        assert!(weight(4).is_some() && weight(4) == weight(5), "{ray:?}");
+        assert_eq!(ray.len(), rows.len());
+    }
+
+    #[test]
+    fn unmerged_repeats_are_rows_of_their_own() {
+        let mut rows = program(0.2, 0.8);
+        rows[5].1 = 4.0;
+        let mut cache = SolverCache::default();
+        let BlockOutcome::Infeasible(ray) = solve_merging(&mut cache, &rows, false) else {
+            panic!("infeasible");
+        };
+        let mut named: Vec<usize> = ray.iter().map(|&(r, _)| r).collect();
+        named.sort_unstable();
+        assert_eq!(named, (0..rows.len()).collect::<Vec<_>>());
+        // Another right-hand side for the looser copy: the same rows, so
+        // the same solver.
+        rows[4].1 = 6.0;
+        assert!(matches!(
+            solve_merging(&mut cache, &rows, false),
+            BlockOutcome::Infeasible(_)
+        ));
+        assert_eq!((cache.hits, cache.misses), (1, 1));
     }
 
     #[test]
