@@ -8,12 +8,13 @@
 //! and the dynamics and the state and input bounds are the same at every
 //! horizon. Setting a clarabel solver up (equilibration, the KKT matrix's
 //! ordering and symbolic factorisation) was a sixth of Table I k = 8's time,
-//! in a profile. So a block's rows are sorted into a canonical order, an
-//! inequality repeated with the same terms is kept once at its tightest
-//! right-hand side, and a solver set up for the same terms and objective is
-//! given the new right-hand side alone (`update_b`). Clarabel starts every
-//! solve from its default point, so the answer is the one a new solver
-//! gives for the same canonical rows; the cache only saves the set-up.
+//! in a profile. So a block's rows are sorted into a canonical order (for
+//! a lone robot, an inequality repeated with the same terms kept once at
+//! its tightest right-hand side), and a solver set up for the same terms
+//! and objective is given the new right-hand side alone (`update_b`).
+//! Clarabel starts every solve from its default point, so the answer is
+//! the one a new solver gives for the same canonical rows; the cache only
+//! saves the set-up.
 
 use super::Row;
 use clarabel::algebra::CscMatrix;
@@ -40,11 +41,24 @@ pub(super) enum BlockOutcome {
 /// 64 (91 % of both with 256).
 pub(super) const SOLVERS_KEPT: usize = 64;
 
+/// The most words (`u64`) the kept solvers' shapes may hold together, a
+/// bound on the cache's memory, which grows with a block's size (the
+/// solver's KKT matrix and factors: about 100 to 300 bytes per word of
+/// shape). A lone robot's blocks are at most about 17000 words (Table I
+/// k = 10, about 9700 on average), a team's up to about 70000
+/// (fig1-team N = 8 at dwell 6). With 64 solvers kept, the peak resident
+/// memory of Table I k = 8 went 17 → 74 MB and of fig1-team N = 8
+/// 128 → 465 MB; this bound keeps the lone robot's 64 and takes
+/// fig1-team N = 8 to 302 MB.
+pub(super) const WORDS_KEPT: usize = 1_000_000;
+
 /// Set-up clarabel solvers by their rows' terms and objective, most
 /// recently used first.
 #[derive(Default)]
 pub(super) struct SolverCache {
     entries: VecDeque<CachedSolver>,
+    /// The kept solvers' shapes' lengths, summed (see [`WORDS_KEPT`]).
+    words: usize,
     /// Blocks answered by a kept solver, and blocks set up anew.
     pub(super) hits: usize,
     pub(super) misses: usize,
@@ -60,6 +74,7 @@ impl std::fmt::Debug for SolverCache {
     }
 }
 
+/// A set-up solver and the shape of the rows it was set up for.
 struct CachedSolver {
     hash: u64,
     shape: Vec<u64>,
@@ -239,6 +254,7 @@ impl SolverCache {
             .position(|e| e.hash == canonical.hash && e.shape == canonical.shape);
         let mut entry = match kept.and_then(|i| self.entries.remove(i)) {
             Some(mut entry) => {
+                self.words -= entry.shape.len();
                 if let Err(e) = entry.solver.update_b(&canonical.b) {
                     return BlockOutcome::Failed(format!("clarabel update: {e}"));
                 }
@@ -278,10 +294,18 @@ impl SolverCache {
             }
             other => BlockOutcome::Failed(format!("clarabel status {other:?}")),
         };
-        if self.entries.len() == SOLVERS_KEPT {
-            self.entries.pop_back();
-        }
+        self.words += entry.shape.len();
         self.entries.push_front(entry);
+        while self.entries.len() > SOLVERS_KEPT || self.words > WORDS_KEPT {
+            let Some(oldest) = self.entries.pop_back() else {
+                break;
+            };
+            self.words -= oldest.shape.len();
+        }
+        debug_assert_eq!(
+            self.words,
+            self.entries.iter().map(|e| e.shape.len()).sum::<usize>()
+        );
         outcome
     }
 }
@@ -369,6 +393,22 @@ mod tests {
         let weight = |row: usize| ray.iter().find(|(r, _)| *r == row).map(|(_, z)| z.abs());
         assert!(weight(2).is_some_and(|z| z > 1e-6), "{ray:?}");
         assert!(weight(3).is_some_and(|z| z > 1e-6), "{ray:?}");
+    }
+
+    #[test]
+    fn the_kept_words_are_the_kept_shapes() {
+        let mut cache = SolverCache::default();
+        solve_with(&mut cache, &program(0.8, 0.2));
+        let one = cache.words;
+        assert!(one > 0 && cache.entries.len() == 1);
+        // A hit keeps the one solver, a new shape adds its own.
+        solve_with(&mut cache, &program(0.7, 0.1));
+        assert_eq!((cache.words, cache.entries.len()), (one, 1));
+        solve_merging(&mut cache, &program(0.8, 0.2), false);
+        assert_eq!(cache.entries.len(), 2);
+        let total: usize = cache.entries.iter().map(|e| e.shape.len()).sum();
+        assert_eq!(cache.words, total);
+        assert!(cache.words <= WORDS_KEPT);
     }
 
     #[test]
