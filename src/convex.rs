@@ -23,7 +23,7 @@
 mod block_solver;
 
 use crate::world::World;
-use block_solver::{BlockOutcome, SolverCache};
+use block_solver::{BlockOutcome, BlockProgram, SolverCache};
 use std::time::{Duration, Instant};
 
 /// The convex meaning of one guard literal.
@@ -1142,14 +1142,14 @@ fn run_clarabel(
             }
         }
         let q_block: Vec<f64> = block.vars.iter().map(|&v| q[v]).collect();
-        let local = solvers.solve(
-            &all,
+        let local = solvers.solve(&BlockProgram {
+            rows: &all,
             n_eq,
-            &block.vars,
-            &block.rows,
-            &q_block,
+            vars: &block.vars,
+            block_rows: &block.rows,
+            q: &q_block,
             merge_repeats,
-        );
+        });
         match local {
             BlockOutcome::Solved(values) => {
                 let known = keys

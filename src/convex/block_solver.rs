@@ -116,18 +116,32 @@ struct Span {
     guarded: bool,
 }
 
-/// `block_rows` (indices into `rows`, of which the first `n_eq` are the
-/// program's equalities) over the sorted variables `vars`, with the
-/// objective `q` over them; with `merge_repeats`, an inequality whose
-/// terms repeat is kept once.
-fn canonical(
-    rows: &[&Row],
-    n_eq: usize,
-    vars: &[usize],
-    block_rows: &[usize],
-    q: &[f64],
-    merge_repeats: bool,
-) -> Result<Canonical, String> {
+/// One block of a program, as [`SolverCache::solve`] takes it.
+pub(super) struct BlockProgram<'a> {
+    /// The program's rows, of which the first `n_eq` are equalities.
+    pub rows: &'a [&'a Row],
+    pub n_eq: usize,
+    /// The block's variables (sorted) and rows (indices into `rows`).
+    pub vars: &'a [usize],
+    pub block_rows: &'a [usize],
+    /// The objective over the block's variables, in their order.
+    pub q: &'a [f64],
+    /// An inequality whose terms repeat is one row at its tightest: the
+    /// same feasible set, but another Farkas ray (an interior point's
+    /// barrier counts a repeated row twice).
+    pub merge_repeats: bool,
+}
+
+/// The block's rows in canonical order.
+fn canonical(block: &BlockProgram) -> Result<Canonical, String> {
+    let BlockProgram {
+        rows,
+        n_eq,
+        vars,
+        block_rows,
+        q,
+        merge_repeats,
+    } = *block;
     let mut flat: Vec<(usize, f64)> = vec![];
     let mut spans: Vec<Span> = Vec::with_capacity(block_rows.len());
     for &r in block_rows {
@@ -229,22 +243,9 @@ fn cmp_terms(a: &[(usize, f64)], b: &[(usize, f64)]) -> std::cmp::Ordering {
 }
 
 impl SolverCache {
-    /// Solves the block of `block_rows` (indices into `rows`, the first
-    /// `n_eq` of which are equalities) over the sorted variables `vars`,
-    /// minimising `q` (over the same variables). With `merge_repeats`, an
-    /// inequality whose terms repeat is one row at its tightest: the same
-    /// feasible set, but another Farkas ray (an interior point's barrier
-    /// counts a repeated row twice).
-    pub(super) fn solve(
-        &mut self,
-        rows: &[&Row],
-        n_eq: usize,
-        vars: &[usize],
-        block_rows: &[usize],
-        q: &[f64],
-        merge_repeats: bool,
-    ) -> BlockOutcome {
-        let canonical = match canonical(rows, n_eq, vars, block_rows, q, merge_repeats) {
+    /// Solves the block, minimising its objective.
+    pub(super) fn solve(&mut self, block: &BlockProgram) -> BlockOutcome {
+        let canonical = match canonical(block) {
             Ok(c) => c,
             Err(e) => return BlockOutcome::Failed(e),
         };
@@ -262,7 +263,7 @@ impl SolverCache {
                 entry
             }
             None => {
-                let solver = match new_solver(&canonical, vars.len(), q) {
+                let solver = match new_solver(&canonical, block.vars.len(), block.q) {
                     Ok(s) => s,
                     Err(e) => return BlockOutcome::Failed(e),
                 };
@@ -281,8 +282,9 @@ impl SolverCache {
                 BlockOutcome::Solved(solution.x.clone())
             }
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                // A row as the program's duplicated rows, whose weight an
-                // interior-point ray shares out evenly between them.
+                // A row that stands for repeated rows of the program: an
+                // interior-point ray would share its weight evenly between
+                // the copies.
                 let mut copies = vec![1.0; canonical.origin.len()];
                 for &(i, _) in &canonical.ties {
                     copies[i] += 1.0;
@@ -294,6 +296,10 @@ impl SolverCache {
             }
             other => BlockOutcome::Failed(format!("clarabel status {other:?}")),
         };
+        // A block too large to keep alone is not kept at the others' cost.
+        if entry.shape.len() > WORDS_KEPT {
+            return outcome;
+        }
         self.words += entry.shape.len();
         self.entries.push_front(entry);
         while self.entries.len() > SOLVERS_KEPT || self.words > WORDS_KEPT {
@@ -373,7 +379,14 @@ mod tests {
     fn solve_merging(cache: &mut SolverCache, rows: &[Row], merge_repeats: bool) -> BlockOutcome {
         let refs: Vec<&Row> = rows.iter().collect();
         let all: Vec<usize> = (0..rows.len()).collect();
-        cache.solve(&refs, 2, &[0, 1, 2], &all, &[0.0, 0.0, 0.0], merge_repeats)
+        cache.solve(&BlockProgram {
+            rows: &refs,
+            n_eq: 2,
+            vars: &[0, 1, 2],
+            block_rows: &all,
+            q: &[0.0, 0.0, 0.0],
+            merge_repeats,
+        })
     }
 
     #[test]
