@@ -82,8 +82,8 @@ struct CachedSolver {
 }
 
 /// A block's rows in canonical order: the equalities, then the
-/// inequalities, each sorted by their terms, an inequality whose terms
-/// repeat kept once.
+/// inequalities, each sorted by their terms (with `merge_repeats`, an
+/// inequality whose terms repeat kept once).
 struct Canonical {
     /// The block's size, objective and every row's terms, flattened: what
     /// a kept solver must match.
@@ -99,7 +99,7 @@ struct Canonical {
     b: Vec<f64>,
     n_eq: usize,
     /// Every row's terms over the block's variables (local indices), one
-    /// after the other, and where each canonical row's end.
+    /// after the other, and where each canonical row's terms end.
     terms: Vec<(usize, f64)>,
     ends: Vec<usize>,
 }
