@@ -43,13 +43,13 @@ pub(super) const SOLVERS_KEPT: usize = 64;
 
 /// The most words (`u64`) the kept solvers' shapes may hold together, a
 /// bound on the cache's memory, which grows with a block's size (the
-/// solver's KKT matrix and factors: about 100 to 300 bytes per word of
-/// shape). A lone robot's blocks are at most about 17000 words (Table I
+/// solver's KKT matrix and factors; on Table I k = 8 about 140 bytes per
+/// word). A lone robot's blocks are at most about 17000 words (Table I
 /// k = 10, about 9700 on average), a team's up to about 70000
 /// (fig1-team N = 8 at dwell 6). With 64 solvers kept, the peak resident
 /// memory of Table I k = 8 went 17 → 74 MB and of fig1-team N = 8
-/// 128 → 465 MB; this bound keeps the lone robot's 64 and takes
-/// fig1-team N = 8 to 302 MB.
+/// 128 → 465 MB; with this bound a lone robot keeps about its 64 (k = 8
+/// still 74 MB) and fig1-team N = 8 took 302 MB.
 pub(super) const WORDS_KEPT: usize = 1_000_000;
 
 /// Set-up clarabel solvers by their rows' terms and objective, most
