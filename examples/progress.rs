@@ -2,13 +2,25 @@
 //! iterations and certificates of a run are spent, and the programs by the
 //! stage that asked for them.
 //!
-//! `cargo run --release --example progress -- worlds/cross-2.toml [DWELL [TIMEOUT_S]] [--no-relax]`
+//! With `--loop-families`, also the certificates that name a loop start,
+//! per horizon, and how many route timings they come from: the same
+//! guards once the loop start and the latest other guard (most often the
+//! step the goal is entered) are left out. README "Tried in the
+//! twenty-fifth session" counts them on Table I k = 8.
+//!
+//! `cargo run --release --example progress -- worlds/cross-2.toml [DWELL [TIMEOUT_S]] [--no-relax] [--loop-families]`
+use smcplan::convex::Guard;
+use std::collections::{BTreeMap, HashSet};
+
 fn main() {
     let all: Vec<String> = std::env::args().skip(1).collect();
     let no_relax = all.iter().any(|a| a == "--no-relax");
-    let mut args = all.into_iter().filter(|a| a != "--no-relax");
+    let loop_families = all.iter().any(|a| a == "--loop-families");
+    let mut args = all
+        .into_iter()
+        .filter(|a| a != "--no-relax" && a != "--loop-families");
     let Some(path) = args.next() else {
-        eprintln!("usage: progress WORLD.toml [DWELL [TIMEOUT_S]] [--no-relax]");
+        eprintln!("usage: progress WORLD.toml [DWELL [TIMEOUT_S]] [--no-relax] [--loop-families]");
         std::process::exit(2);
     };
     let mut world = match smcplan::World::from_file(&path) {
@@ -30,6 +42,7 @@ fn main() {
             .and_then(|s| s.parse().ok())
             .map(std::time::Duration::from_secs_f64),
         no_relax,
+        record_certificates: loop_families,
         ..smcplan::PlanOptions::default()
     };
     match smcplan::plan(&world, &options) {
@@ -54,10 +67,44 @@ fn main() {
                     p.seconds
                 );
             }
+            if loop_families {
+                print_loop_families(&solved.learnt);
+            }
         }
         Err(e) => {
             eprintln!("{e}");
             std::process::exit(3);
         }
+    }
+}
+
+/// Per horizon, the certificates with a loop closure there, and their
+/// route timings: the guards without the loop closure and without the
+/// latest of the others.
+fn print_loop_families(learnt: &[smcplan::smc::Learnt]) {
+    let mut by_horizon: BTreeMap<usize, (usize, HashSet<Vec<Guard>>)> = BTreeMap::new();
+    for cert in learnt {
+        let Some((horizon, _)) = smcplan::convex::loop_closure(&cert.guards) else {
+            continue;
+        };
+        let mut route: Vec<Guard> = cert
+            .guards
+            .iter()
+            .filter(|g| !matches!(g, Guard::LoopClosure { .. }))
+            .copied()
+            .collect();
+        if let Some(latest) = (0..route.len()).max_by_key(|&i| route[i].time()) {
+            route.remove(latest);
+        }
+        // Certificates list their guards in their proposals' orders, and a
+        // guard has no order of its own: its step and its text give one.
+        route.sort_by_key(|g| (g.time(), format!("{g:?}")));
+        let entry = by_horizon.entry(horizon).or_default();
+        entry.0 += 1;
+        entry.1.insert(route);
+    }
+    println!("horizon  loop certificates  route timings");
+    for (horizon, (certificates, routes)) in by_horizon {
+        println!("{horizon:>7}  {certificates:>17}  {:>13}", routes.len());
     }
 }
