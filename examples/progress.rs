@@ -93,12 +93,11 @@ fn print_loop_families(learnt: &[smcplan::smc::Learnt]) {
             .filter(|g| !matches!(g, Guard::LoopClosure { .. }))
             .copied()
             .collect();
-        if let Some(latest) = (0..route.len()).max_by_key(|&i| route[i].time()) {
-            route.remove(latest);
-        }
         // Certificates list their guards in their proposals' orders, and a
-        // guard has no order of its own: its step and its text give one.
+        // guard has no order of its own: its step and its text give one,
+        // so that of two guards at the latest step the same one goes.
         route.sort_by_key(|g| (g.time(), format!("{g:?}")));
+        route.pop();
         let entry = by_horizon.entry(horizon).or_default();
         entry.0 += 1;
         entry.1.insert(route);
