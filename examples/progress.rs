@@ -9,7 +9,7 @@
 //! twenty-fifth session" counts them on Table I k = 8.
 //!
 //! `cargo run --release --example progress -- worlds/cross-2.toml [DWELL [TIMEOUT_S]] [--no-relax] [--loop-families]`
-use smcplan::convex::Guard;
+use smcplan::search::convex::Guard;
 use std::collections::{BTreeMap, HashSet};
 
 fn main() {
@@ -81,10 +81,10 @@ fn main() {
 /// Per horizon, the certificates with a loop closure there, and their
 /// route timings: the guards without the loop closure and without the
 /// latest of the others.
-fn print_loop_families(learnt: &[smcplan::smc::Learnt]) {
+fn print_loop_families(learnt: &[smcplan::search::Learnt]) {
     let mut by_horizon: BTreeMap<usize, (usize, HashSet<Vec<Guard>>)> = BTreeMap::new();
     for cert in learnt {
-        let Some((horizon, _)) = smcplan::convex::loop_closure(&cert.guards) else {
+        let Some((horizon, _)) = smcplan::search::convex::loop_closure(&cert.guards) else {
             continue;
         };
         let mut route: Vec<Guard> = cert

@@ -3,15 +3,11 @@
 //!
 //! The module list reads like the pipeline:
 //! [`world`] (checked world file, cells, Adj) → [`ltl`] (missions and their
-//! direct semantics) → [`encode`] (the Boolean part |\[P,L\]|_D and the guarded
-//! convex constraints |\[P,L\]|_C; with [`symmetry`], the world's symmetries
-//! under which it learns each pattern's images) → [`convex`] (clarabel programs and
-//! infeasibility certificates; with [`relax`], a lone robot's proposal relaxed
-//! where ψ does not need its cells, and [`analogy`], its recent certificates
-//! moved onto its next proposals) → [`smc`] (the SAT/convex loop and the
-//! horizon search) → [`plan`](mod@plan) (the returned lasso and its independent
-//! re-check). Execution and judgement follow: [`sim`] (the plan executed in
-//! rigid-body physics, every physics step checked) →
+//! direct semantics) → [`search`] (the SAT/convex loop of the paper's
+//! Algorithm 1 and the horizon search: encodings, convex programs and their
+//! infeasibility certificates) → [`plan`](mod@plan) (the returned lasso and
+//! its independent re-check). Execution and judgement follow: [`sim`] (the
+//! plan executed in rigid-body physics, every physics step checked) →
 //! [`verdict`](mod@verdict) (ψ and the safety facts on the executed run) →
 //! [`log`] (MCAP run logs, read back by [`Log`]) → [`render`] (figures of a
 //! run, as in the paper's Figs. 1–3).
@@ -64,25 +60,19 @@
 //! parallel, and writes a JUnit report.
 #![warn(missing_docs)]
 
-pub mod analogy;
-pub mod chains;
-pub mod convex;
-pub mod encode;
 pub mod log;
 pub mod ltl;
 pub mod plan;
-pub mod relax;
 pub mod render;
 pub mod report;
+pub mod search;
 pub mod sim;
-pub mod smc;
-pub mod symmetry;
 pub mod verdict;
 pub mod world;
 
 pub use log::Log;
 pub use plan::Plan;
+pub use search::{plan, HorizonProgress, Learnt, Outcome, PlanError, PlanOptions, Solved, Stats};
 pub use sim::{execute, Execution, SimError, SimOptions};
-pub use smc::{plan, HorizonProgress, Learnt, Outcome, PlanError, PlanOptions, Solved, Stats};
 pub use verdict::{verdict, Verdict};
 pub use world::{LoopEnd, World, WorldError};

@@ -2,7 +2,7 @@
 //! the README), shared by the command line and by tests that read it back.
 
 use crate::plan::{Plan, RobotPlan};
-use crate::smc::{Outcome, Solved, Stats};
+use crate::search::{Outcome, Solved, Stats};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 

@@ -3,9 +3,9 @@
 //! exactly when the lasso satisfies the formula (both directions).
 
 use proptest::prelude::*;
-use smcplan::convex::{self, ConvexStats, Guard};
-use smcplan::encode::{Encoding, SeparationHints};
 use smcplan::ltl::{holds_on_lasso, AreaRef, Atom, Cmp, Formula};
+use smcplan::search::convex::{self, ConvexStats, Guard};
+use smcplan::search::encode::{Encoding, SeparationHints};
 use smcplan::World;
 
 /// Three cells in a row: [0,1] labelled a, [1,2] labelled b and c, [2,3] labelled b.
@@ -386,7 +386,7 @@ fn chain_proposal(cells: [usize; 4], seps: &[(usize, usize)]) -> Vec<Guard> {
     guards
 }
 
-/// The chains [`smcplan::chains`] reports are infeasible programs, and are
+/// The chains [`smcplan::search::chains`] reports are infeasible programs, and are
 /// the shortest reason: three robots ahead of each other by ε (0.44 of x)
 /// fit in the west cell (0.6 wide), four (0.66) do not; a cycle never fits.
 #[test]
@@ -399,11 +399,11 @@ fn separation_chains_found_by_arithmetic_are_infeasible_programs() {
     let mut stats = ConvexStats::default();
 
     let fits = chain_proposal([west; 4], &[(0, 1), (1, 2)]);
-    assert!(smcplan::chains::infeasible_chains(&world, boxes, 2, &fits).is_empty());
+    assert!(smcplan::search::chains::infeasible_chains(&world, boxes, 2, &fits).is_empty());
     assert!(!convex::guards_infeasible(&world, &fits, true, &mut stats));
 
     let too_long = chain_proposal([west; 4], &[(0, 1), (1, 2), (2, 3)]);
-    let found = smcplan::chains::infeasible_chains(&world, boxes, 2, &too_long);
+    let found = smcplan::search::chains::infeasible_chains(&world, boxes, 2, &too_long);
     assert_eq!(
         found.len(),
         1,
@@ -413,7 +413,7 @@ fn separation_chains_found_by_arithmetic_are_infeasible_programs() {
     assert_eq!(found[0], vec![0, 3, 4, 5, 6]);
 
     let cycle = chain_proposal([centre; 4], &[(0, 1), (1, 2), (2, 3), (3, 0)]);
-    let found_cycle = smcplan::chains::infeasible_chains(&world, boxes, 2, &cycle);
+    let found_cycle = smcplan::search::chains::infeasible_chains(&world, boxes, 2, &cycle);
     assert_eq!(
         found_cycle,
         vec![vec![4, 5, 6, 7]],
@@ -450,7 +450,7 @@ fn the_longest_separation_chains_name_their_robots() {
     let world = shipped("cross-4.toml");
     let centre = 4;
     let sets = |seps: &[(usize, usize)]| {
-        smcplan::chains::chain_robot_sets(&world, 2, &chain_proposal([centre; 4], seps))
+        smcplan::search::chains::chain_robot_sets(&world, 2, &chain_proposal([centre; 4], seps))
     };
     assert_eq!(sets(&[(2, 0), (3, 2)]), vec![vec![0, 2, 3]]);
     assert_eq!(sets(&[(1, 0), (3, 2)]), Vec::<Vec<usize>>::new());
@@ -505,7 +505,7 @@ formula = "true"
 /// program), though every pair fits and there is no cycle; three fit. The
 /// encoding counts whole levels of ε laid on the corridor's edge, so here it
 /// is exact (elsewhere it may let one robot too many through, which
-/// [`smcplan::chains`] catches after the fact, never one too few).
+/// [`smcplan::search::chains`] catches after the fact, never one too few).
 #[test]
 fn the_order_encoding_refuses_chains_too_long_for_their_cells() {
     let world = World::from_toml_str(CORRIDOR, "corridor.toml", "corridor").unwrap();
@@ -704,7 +704,7 @@ fn without_mission(text: &str, name: &str) -> World {
 /// cells of regions need it. Until the grid's place was judged on the grid
 /// as extended below it, five robots in a column in p1 (0.8 of room, where
 /// four separations need 0.88) got through, and with them hundreds of
-/// chains that [`smcplan::chains`] had to catch one proposal at a time.
+/// chains that [`smcplan::search::chains`] had to catch one proposal at a time.
 #[test]
 fn the_order_encoding_counts_rows_exactly_in_the_missions_regions() {
     let world = without_mission(&smcplan::world::variants::fig1_team(8, 2), "fig1-team-8");

@@ -14,8 +14,8 @@
 
 use nalgebra::DVector;
 use proptest::prelude::*;
-use smcplan::convex::{guards_infeasible, Guard, Purpose};
 use smcplan::ltl::{AreaRef, Atom, Cmp, Formula};
+use smcplan::search::convex::{guards_infeasible, Guard, Purpose};
 use smcplan::{LoopEnd, Outcome, Plan, PlanOptions, Solved, World};
 use std::path::{Path, PathBuf};
 
@@ -924,7 +924,7 @@ fn certificates_of_world_are_sound(file: &str, world: World) -> Solved {
         let first = guards.iter().map(guard_time).min().unwrap_or(0);
         // Early starts, and later ones: with more steps before it the
         // pattern has more room to be met, so later shifts are the harder test.
-        let run_in = smcplan::convex::run_in_steps(&world);
+        let run_in = smcplan::search::convex::run_in_steps(&world);
         let shifts = [1, 2, 3, first + 1, first + run_in + 3];
         for map in renamings(&world, guards) {
             for shift in shifts {
@@ -1008,7 +1008,7 @@ fn analogies_move_one_guard(solved: &Solved) -> (usize, usize) {
 }
 
 /// A lone robot's proposals are relaxed where ψ does not need their cells
-/// (`smcplan::relax`). The relaxed search is used; its plan passes the
+/// (`smcplan::search::relax`). The relaxed search is used; its plan passes the
 /// re-check; and it is never longer than the plan of whole cell plans,
 /// which no relaxed certificate can block (each is a relaxation of the
 /// proposal's program). Its certificates, hulls among their guards, are
@@ -1294,7 +1294,7 @@ fn a_loop_at_the_last_step_ends_at_rest() {
 #[test]
 fn softened_separations_are_kept_where_possible() {
     let world = load("cross-2.toml");
-    let eps = smcplan::convex::planned_separation(&world);
+    let eps = smcplan::search::convex::planned_separation(&world);
     // r1 starts at x = 0.4, r2 at x = 5.6: after one step r1 cannot be right of r2.
     let asked = |positive: bool| Guard::Separation {
         a: 0,
@@ -1305,9 +1305,13 @@ fn softened_separations_are_kept_where_possible() {
     };
     let gaps = |positive: bool| -> Vec<f64> {
         let guards = [asked(positive)];
-        let traj =
-            smcplan::convex::solve_soft_separations(&world, 1, &guards, &mut Default::default())
-                .expect("a softened program always has a solution here");
+        let traj = smcplan::search::convex::solve_soft_separations(
+            &world,
+            1,
+            &guards,
+            &mut Default::default(),
+        )
+        .expect("a softened program always has a solution here");
         let sign = if positive { 1.0 } else { -1.0 };
         (0..=world.planner.dwell)
             .map(|s| {

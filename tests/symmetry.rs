@@ -8,9 +8,9 @@
 //! horizon as one that does not.
 
 use proptest::prelude::*;
-use smcplan::convex::{self, ConvexStats, Guard};
-use smcplan::encode::Encoding;
-use smcplan::symmetry::world_symmetries;
+use smcplan::search::convex::{self, ConvexStats, Guard};
+use smcplan::search::encode::Encoding;
+use smcplan::search::symmetry::world_symmetries;
 use smcplan::world::variants;
 use smcplan::{PlanOptions, World};
 

@@ -3,7 +3,7 @@
 //!
 //! At time 0: the run (world, mission), the solver's progress (one line per
 //! horizon tried, with its proposals and certificates, from
-//! [`crate::smc::Stats::progress`]) or, for a plan read from a file, that
+//! [`crate::search::Stats::progress`]) or, for a plan read from a file, that
 //! there are no solver statistics. During the run: every change of a
 //! robot's regions (INFO), every violation the checks found at the moment
 //! it starts — ERROR for contact with an obstacle, the workspace boundary or

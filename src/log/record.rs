@@ -10,8 +10,8 @@ use super::{
     STATE_SCHEMA_NAME, VERDICT_METADATA, WORLD_ATTACHMENT,
 };
 use crate::plan::Plan;
+use crate::search::Stats;
 use crate::sim::Execution;
-use crate::smc::Stats;
 use crate::verdict::Verdict;
 use crate::world::World;
 use std::collections::BTreeMap;

@@ -2,7 +2,7 @@
 //! pseudo-Boolean counts, their parser, and their direct semantics on lassos.
 //!
 //! [`semantics`] is deliberately independent of the SAT encoding in
-//! [`crate::encode`]: it is the referee that plans are re-checked against.
+//! [`crate::search::encode`]: it is the referee that plans are re-checked against.
 
 mod display;
 mod lex;

@@ -1,5 +1,5 @@
 //! Direct LTL semantics on lassos, written independently of the SAT encoding
-//! in [`crate::encode`]: the referee that plans are checked against.
+//! in [`crate::search::encode`]: the referee that plans are checked against.
 //!
 //! The formula is first put into negation normal form (negations on atoms
 //! only). Each subformula is then evaluated, bottom-up, into its truth value
@@ -107,7 +107,7 @@ pub fn holds_on_lasso(
 /// every unknown atom occurrence false in its polarity: the negation normal
 /// form is monotone in its literals, so what holds so holds for every
 /// completion. The planner uses it to find the steps whose cells the
-/// mission does not care about (see `crate::relax`).
+/// mission does not care about (see `crate::search::relax`).
 ///
 /// # Panics
 ///

@@ -107,7 +107,7 @@ pub struct Cell {
 /// it and it keeps the margin from every obstacle. Where the mission does
 /// not care which cell a lone robot is in at a step, the planner relaxes
 /// "in this cell" to "in a hull holding it and the cells before and after
-/// it" (`crate::relax`): every member's planning polygon lies in the hull,
+/// it" (`crate::search::relax`): every member's planning polygon lies in the hull,
 /// so a program infeasible with the hull is infeasible with any member,
 /// and one proposal's program answers for the timings of its neighbours.
 #[derive(Debug, Clone, PartialEq)]

@@ -14,7 +14,7 @@
 //! images of one-robot patterns only: those of pairs cost the search more
 //! iterations than they saved (see the README, "After the symmetric images").
 
-use crate::convex::{self, Guard};
+use crate::search::convex::{self, Guard};
 use crate::world::geometry::HalfPlane;
 use crate::world::World;
 

@@ -21,8 +21,8 @@
 //! (`[[φ]]_t ⇒` its expansion), which is enough: the formula is asserted
 //! positively, and every literal can take its true semantic value.
 
-use crate::convex::Guard;
 use crate::ltl::{AreaRef, Atom, Cmp, Formula};
+use crate::search::convex::Guard;
 use crate::world::{LoopEnd, World};
 use std::collections::{HashMap, HashSet};
 use varisat::{ExtendFormula, Lit, Solver};
@@ -178,14 +178,14 @@ pub struct Encoding<'w> {
     /// Shift-invariant certificates, relative to step 0, with the first shift they hold at.
     patterns: Vec<(Vec<Guard>, usize)>,
     /// Certificates about the lasso's end that hold at every later horizon
-    /// (see [`crate::convex::loop_pattern_holds`]), with the first step they may touch.
+    /// (see [`crate::search::convex::loop_pattern_holds`]), with the first step they may touch.
     loop_patterns: Vec<(Vec<Guard>, usize)>,
     /// Robots with identical dynamics and bounds share a class (the lowest index among them).
     robot_class: Vec<usize>,
-    /// Whether each robot starts at an equilibrium (see [`crate::convex::starts_at_rest`]).
+    /// Whether each robot starts at an equilibrium (see [`crate::search::convex::starts_at_rest`]).
     at_rest: Vec<bool>,
     /// The world's symmetries: every pattern is learnt with its images.
-    symmetries: Vec<crate::symmetry::Symmetry>,
+    symmetries: Vec<crate::search::symmetry::Symmetry>,
     size: EncodingSize,
     /// The literal sets blocked since [`Self::clear_blocked`], to tell which
     /// parts of a proposal the clauses learnt on it already rule out.
@@ -198,13 +198,19 @@ impl<'w> Encoding<'w> {
         let mut close_cells = vec![];
         for (j, cj) in world.cells.iter().enumerate() {
             for (k, ck) in world.cells.iter().enumerate() {
-                if cj.polygon.distance_inf(&ck.polygon) < crate::convex::planned_separation(world) {
+                if cj.polygon.distance_inf(&ck.polygon)
+                    < crate::search::convex::planned_separation(world)
+                {
                     close_cells.push((j, k));
                 }
             }
         }
-        let inner_boxes: Vec<[f64; 4]> = world.cells.iter().map(crate::chains::inner_box).collect();
-        let eps = crate::convex::planned_separation(world);
+        let inner_boxes: Vec<[f64; 4]> = world
+            .cells
+            .iter()
+            .map(crate::search::chains::inner_box)
+            .collect();
+        let eps = crate::search::convex::planned_separation(world);
         let separation_cuts = close_cells
             .iter()
             .flat_map(|&(j, k)| (0..4).map(move |dir| (j, k, dir)))
@@ -235,9 +241,9 @@ impl<'w> Encoding<'w> {
             loop_patterns: vec![],
             robot_class: robot_classes(world),
             at_rest: (0..world.robots.len())
-                .map(|i| crate::convex::starts_at_rest(world, i))
+                .map(|i| crate::search::convex::starts_at_rest(world, i))
                 .collect(),
-            symmetries: crate::symmetry::world_symmetries(world),
+            symmetries: crate::search::symmetry::world_symmetries(world),
             size: EncodingSize::default(),
             blocked_since: vec![],
         };
@@ -387,7 +393,7 @@ impl<'w> Encoding<'w> {
                 (1, true, b[3]),
             ];
             for (axis, upper, value) in sides {
-                let key = (i, t, axis, upper, crate::convex::nanometres(value));
+                let key = (i, t, axis, upper, crate::search::convex::nanometres(value));
                 if let Some(&lit) = self.bound.get(&key) {
                     self.clause(&[!cell, lit]);
                 }
@@ -412,7 +418,7 @@ impl<'w> Encoding<'w> {
                 from,
                 to,
             };
-            for bound in crate::convex::bounds_of(world, &guard).unwrap_or_default() {
+            for bound in crate::search::convex::bounds_of(world, &guard).unwrap_or_default() {
                 if let Some(lit) = self.guard_literal(&bound) {
                     self.clause(&[!tau, lit]);
                 }
@@ -433,7 +439,7 @@ impl<'w> Encoding<'w> {
     }
 
     /// Learns a certificate that holds at every time shift (see
-    /// [`crate::convex::shift_invariant_pattern`]), blocking it at every step
+    /// [`crate::search::convex::shift_invariant_pattern`]), blocking it at every step
     /// built so far and at every step added later. Since it holds from any
     /// start state, it holds as well for every robot with the same dynamics
     /// and bounds: it is learnt for each of them at once (patterns of up to
@@ -448,7 +454,7 @@ impl<'w> Encoding<'w> {
             let first_shift = if at_rest {
                 1
             } else {
-                crate::convex::run_in_steps(self.world)
+                crate::search::convex::run_in_steps(self.world)
             };
             self.push_pattern(variant, span, first_shift);
         }
@@ -465,7 +471,7 @@ impl<'w> Encoding<'w> {
     }
 
     /// Learns a certificate that the cells' geometry proves (see
-    /// [`crate::chains`]): it holds at every step, whatever the dynamics, so
+    /// [`crate::search::chains`]): it holds at every step, whatever the dynamics, so
     /// it is blocked at every shift from the first step on.
     pub fn add_geometric_pattern(&mut self, pattern: Vec<Guard>) {
         let span = pattern.iter().map(Guard::time).max().unwrap_or(0);
@@ -474,14 +480,14 @@ impl<'w> Encoding<'w> {
         }
     }
 
-    /// The cells' boxes the geometric tests use (see [`crate::chains::inner_box`]).
+    /// The cells' boxes the geometric tests use (see [`crate::search::chains::inner_box`]).
     pub fn inner_boxes(&self) -> &[[f64; 4]] {
         &self.inner_boxes
     }
 
     /// The pattern with its robots replaced by every like robot, pair, … (see
     /// [`Self::renamed`]); for a pattern of one robot, each of those
-    /// under every symmetry of the world too (see [`crate::symmetry`]). The
+    /// under every symmetry of the world too (see [`crate::search::symmetry`]). The
     /// pattern itself comes first.
     ///
     /// Images of patterns of two robots or more are sound as well, but they
@@ -574,7 +580,7 @@ impl<'w> Encoding<'w> {
     /// (see [`Self::blocked_within`]).
     pub fn add_loop_pattern(&mut self, pattern: Vec<Guard>) {
         let from = self.loop_patterns.len();
-        let horizon = crate::convex::loop_closure(&pattern).map(|(h, _)| h);
+        let horizon = crate::search::convex::loop_closure(&pattern).map(|(h, _)| h);
         for variant in self.robot_variants(&pattern) {
             let at_rest = variant
                 .iter()
@@ -582,7 +588,7 @@ impl<'w> Encoding<'w> {
             let first_step = if at_rest {
                 1
             } else {
-                crate::convex::run_in_steps(self.world)
+                crate::search::convex::run_in_steps(self.world)
             };
             self.loop_patterns.push((variant, first_step));
         }
@@ -599,7 +605,7 @@ impl<'w> Encoding<'w> {
     /// where it fits there: for a pattern proven only from a free start
     /// after the run-in, not on a proposal of this horizon.
     pub fn add_free_loop_pattern(&mut self, pattern: Vec<Guard>) {
-        let Some((horizon, _)) = crate::convex::loop_closure(&pattern) else {
+        let Some((horizon, _)) = crate::search::convex::loop_closure(&pattern) else {
             return;
         };
         let from = self.loop_patterns.len();
@@ -615,7 +621,7 @@ impl<'w> Encoding<'w> {
     /// own), if it fits there.
     fn block_loop_pattern(&mut self, p: usize, horizon: usize) {
         let (pattern, first_step) = &self.loop_patterns[p];
-        let Some((at, _)) = crate::convex::loop_closure(pattern) else {
+        let Some((at, _)) = crate::search::convex::loop_closure(pattern) else {
             return;
         };
         if horizon < at {
@@ -669,7 +675,7 @@ impl<'w> Encoding<'w> {
     }
 
     /// A lone robot's proposal (or part of one) with each guard that is an
-    /// axis-aligned box replaced by its bounds ([`crate::convex::bounds_of`]),
+    /// axis-aligned box replaced by its bounds ([`crate::search::convex::bounds_of`]),
     /// each once, in the proposal's order; other guards are kept. The same
     /// program, row for row, but its certificates name sides of boxes: one
     /// of them blocks every cell on that side. Unchanged where the world
@@ -681,7 +687,7 @@ impl<'w> Encoding<'w> {
         let mut seen: HashSet<Guard> = HashSet::new();
         let mut out = Vec::with_capacity(4 * guard_lits.len());
         for &(lit, guard) in guard_lits {
-            let bounds = crate::convex::bounds_of(self.world, &guard).and_then(|bounds| {
+            let bounds = crate::search::convex::bounds_of(self.world, &guard).and_then(|bounds| {
                 bounds
                     .into_iter()
                     .map(|b| Some((self.guard_literal(&b)?, b)))
@@ -868,7 +874,7 @@ impl<'w> Encoding<'w> {
     /// The order encoding of the robots' positions at the samples where the
     /// separations of consecutive steps meet, so that the SAT solver itself
     /// refuses chains of separations too long for the robots' cells
-    /// ([`crate::chains`] finds them after the fact, one proposal at a time).
+    /// ([`crate::search::chains`] finds them after the fact, one proposal at a time).
     /// Level m of robot i along an axis means "coordinate ≥ origin + m·ε";
     /// a cell fixes the levels its box allows, and "a ahead of b" lifts a's
     /// level above b's. Every real trajectory gives the levels a value that
@@ -1163,7 +1169,7 @@ impl<'w> Encoding<'w> {
     /// covered by the clauses of [`Self::add_collisions`].
     fn add_loop_separation_clauses(&mut self, off: Lit, lk: Lit, l: usize, k: usize) {
         let n = self.world.robots.len();
-        let eps = crate::convex::planned_separation(self.world);
+        let eps = crate::search::convex::planned_separation(self.world);
         for a in 0..n {
             for b in a + 1..n {
                 let Some(&at_end) = self.separation.get(&(a, b, l)) else {
@@ -1416,7 +1422,7 @@ impl<'w> Encoding<'w> {
 /// Robots with the same A, B, bounds and position coordinates get the same class.
 /// The values of [`Guard::Bound`] literals, per axis and side, ascending:
 /// the sides of every cell's box (`boxes`, its planning polygon's) and of
-/// the bounds every cell, hull and passage gives ([`crate::convex::bounds_of`]).
+/// the bounds every cell, hull and passage gives ([`crate::search::convex::bounds_of`]).
 /// Only a lone robot has them: its certificates are searched over bounds
 /// (see `Search::plan_alone`). Teams keep cells: in a trace of cross
 /// N = 2 k = 5 at dwell 1, only 14 of 391 certificates would have been
@@ -1427,7 +1433,7 @@ fn bound_levels(world: &World, boxes: &[[f64; 4]]) -> [[Vec<i64>; 2]; 2] {
     if world.robots.len() != 1 {
         return levels;
     }
-    let nm = crate::convex::nanometres;
+    let nm = crate::search::convex::nanometres;
     for b in boxes {
         levels[0][0].push(nm(b[0]));
         levels[0][1].push(nm(b[1]));
@@ -1458,7 +1464,7 @@ fn bound_levels(world: &World, boxes: &[[f64; 4]]) -> [[Vec<i64>; 2]; 2] {
         });
     }
     for guard in &guards {
-        for bound in crate::convex::bounds_of(world, guard).unwrap_or_default() {
+        for bound in crate::search::convex::bounds_of(world, guard).unwrap_or_default() {
             if let Guard::Bound {
                 axis, upper, at, ..
             } = bound
@@ -1636,7 +1642,7 @@ fn order_origin(world: &World, boxes: &[[f64; 4]], axis: usize) -> f64 {
 /// separation, so that a separation met within the convex solver's
 /// tolerance still lifts a robot by a whole level.
 fn order_step(world: &World) -> f64 {
-    crate::convex::planned_separation(world) - GEOMETRY_TOLERANCE
+    crate::search::convex::planned_separation(world) - GEOMETRY_TOLERANCE
 }
 
 /// Slack of the order encoding's cell bounds (the convex solver meets a

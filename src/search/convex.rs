@@ -40,7 +40,7 @@ pub enum Guard {
     },
     /// Robot `robot`'s position at step `t` lies in hull `hull`
     /// ([`crate::world::World::hulls`]): "in a cell" relaxed at a step
-    /// whose cell the mission does not care about (see [`crate::relax`]).
+    /// whose cell the mission does not care about (see [`crate::search::relax`]).
     /// Its literal is implied by each member's: every member's planning
     /// polygon lies in the hull, so a certificate naming it is sound for
     /// them all.
@@ -314,7 +314,7 @@ pub enum Purpose {
     /// Loop patterns at every later horizon.
     LoopPattern,
     /// A remembered certificate's variant, tested before a lone robot's
-    /// proposal is solved ([`crate::analogy`]).
+    /// proposal is solved ([`crate::search::analogy`]).
     Analogy,
 }
 

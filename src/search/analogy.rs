@@ -22,7 +22,7 @@
 //! where loop closures move too, and teams use it for one robot's
 //! lasso's ends.
 
-use crate::convex::Guard;
+use crate::search::convex::Guard;
 use std::collections::{HashMap, HashSet, VecDeque};
 
 /// How a certificate was confirmed, which says how a variant of it is

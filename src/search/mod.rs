@@ -2,9 +2,9 @@
 //!
 //! For each horizon L the SAT solver proposes a region plan; the convex
 //! program of its true guard literals is solved; if it is infeasible, a
-//! certificate ([`crate::convex::certificate`]) becomes a blocking clause and
+//! certificate ([`crate::search::convex::certificate`]) becomes a blocking clause and
 //! the SAT solver is asked again, keeping what it learnt. UNSAT at L moves on
-//! to L+1 in the same incremental instance ([`crate::encode`]).
+//! to L+1 in the same incremental instance ([`crate::search::encode`]).
 //!
 //! Before a step's literals are used, each robot's earliest arrival in each
 //! cell is tested alone (one small LP per cell and step until it is reached):
@@ -22,16 +22,23 @@
 //! for the same cells, tried for up to three rounds; then each
 //! pair is checked before the whole team for a certificate. Before the
 //! team's program, the proposal's separations are checked by arithmetic
-//! ([`crate::chains`]): chains too long for their cells are learnt with no
+//! ([`crate::search::chains`]): chains too long for their cells are learnt with no
 //! program solved. Certificates
 //! that do not depend on the start state are blocked at every time shift
 //! and for every robot of the same dynamics ([`Encoding::add_pattern`]).
 
-use crate::analogy::{self, Analogies};
-use crate::convex::{self, ConvexStats, Guard, LpOutcome, Purpose};
-use crate::encode::{Encoding, SeparationHints};
+pub mod analogy;
+pub mod chains;
+pub mod convex;
+pub mod encode;
+pub mod relax;
+pub mod symmetry;
+
 use crate::plan::{verify, Plan, RobotPlan};
+use crate::search::encode::{Encoding, SeparationHints};
 use crate::world::{LoopEnd, World};
+use analogy::Analogies;
+use convex::{ConvexStats, Guard, LpOutcome, Purpose};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -54,7 +61,7 @@ pub struct PlanOptions {
     /// Keep every learnt certificate in [`Solved::learnt`] (for tests and audits).
     pub record_certificates: bool,
     /// Solve every proposal of a lone robot with its cells at every step,
-    /// without relaxing those ψ does not need ([`crate::relax`]; for
+    /// without relaxing those ψ does not need ([`crate::search::relax`]; for
     /// measuring what that buys, and for tests).
     pub no_relax: bool,
 }
@@ -72,7 +79,7 @@ pub struct Learnt {
     pub from_proposal: bool,
     /// Whether it is an earlier certificate with one guard moved to another
     /// step, confirmed on its own program without a certificate's search
-    /// ([`crate::analogy`]).
+    /// ([`crate::search::analogy`]).
     pub by_analogy: bool,
 }
 
@@ -113,7 +120,7 @@ pub struct Stats {
     /// (robots that start at rest could wait and meet the certificate).
     pub earlier_copies: usize,
     /// Proposals of a lone robot solved first with the steps ψ does not
-    /// need relaxed to their cells' hulls ([`crate::relax`]).
+    /// need relaxed to their cells' hulls ([`crate::search::relax`]).
     pub relaxed_proposals: usize,
     /// Of those, the ones whose relaxed program was feasible but whose
     /// trajectory made no plan, so the proposal's own program was solved.
@@ -394,8 +401,12 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             // Separation chains the cells cannot hold, found by arithmetic:
             // learnt all at once, and the team's program is not needed.
             if world.robots.len() > 2 {
-                let chains =
-                    crate::chains::infeasible_chains(world, search.enc.inner_boxes(), l, &guards);
+                let chains = crate::search::chains::infeasible_chains(
+                    world,
+                    search.enc.inner_boxes(),
+                    l,
+                    &guards,
+                );
                 if !chains.is_empty() {
                     for set in chains {
                         search.learn_geometric(l, &guards, set);
@@ -627,7 +638,7 @@ impl Search<'_, '_> {
         blocked
     }
 
-    /// Learns a certificate the cells' geometry proves ([`crate::chains`]),
+    /// Learns a certificate the cells' geometry proves ([`crate::search::chains`]),
     /// with no program solved: blocked at every time shift.
     fn learn_geometric(&mut self, l: usize, guards: &[Guard], set: Vec<usize>) {
         let cert_guards: Vec<Guard> = set.iter().map(|&g| guards[g]).collect();
@@ -769,7 +780,7 @@ impl Search<'_, '_> {
 
     /// Tries variants of one robot's recent certificates within the guards
     /// `own` (indices into the proposal `guard_lits`: all of a lone robot's,
-    /// or one robot's own in a team's; [`crate::analogy`]), each on the one
+    /// or one robot's own in a team's; [`crate::search::analogy`]), each on the one
     /// program its kind needs; learns the first that holds, and says
     /// whether one did.
     fn learnt_by_analogy(
@@ -812,7 +823,7 @@ impl Search<'_, '_> {
 
     /// A lone robot's proposal: the plan when its program is feasible,
     /// `None` when a certificate was learnt. At dwell 1 the proposal
-    /// relaxed where ψ does not care is solved first ([`crate::relax`]);
+    /// relaxed where ψ does not care is solved first ([`crate::search::relax`]);
     /// its trajectory is the plan when its own cells make one, and
     /// otherwise the proposal's own program decides.
     fn plan_alone(
@@ -824,9 +835,9 @@ impl Search<'_, '_> {
         let loop_start = convex::loop_closure(guard_lits.iter().map(|(_, g)| g)).map(|(_, k)| k);
         let proposal = self.enc.cells_in_model(guard_lits, l);
         let relaxed = (world.planner.dwell == 1 && !self.options.no_relax)
-            .then(|| crate::relax::relax(world, &self.enc, guard_lits, &proposal[0]))
+            .then(|| crate::search::relax::relax(world, &self.enc, guard_lits, &proposal[0]))
             .flatten();
-        if let Some(crate::relax::Relaxed {
+        if let Some(crate::search::relax::Relaxed {
             guard_lits: relaxed_lits,
             hulls,
         }) = relaxed
@@ -843,7 +854,9 @@ impl Search<'_, '_> {
             let robot = &world.robots[0];
             let positions: Vec<[f64; 2]> =
                 traj.states[0].iter().map(|x| robot.position(x)).collect();
-            if let Some(cells) = crate::relax::plan_cells(world, &proposal[0], &hulls, &positions) {
+            if let Some(cells) =
+                crate::search::relax::plan_cells(world, &proposal[0], &hulls, &positions)
+            {
                 let plan = build_plan(world, loop_start, traj, vec![cells]);
                 if verify(world, &plan).is_ok() {
                     return Ok(Some(plan));
@@ -872,7 +885,7 @@ impl Search<'_, '_> {
     /// Under [`LoopEnd::LastStep`], whether the proposal `guard_lits`
     /// (relaxed where it could be; the robot in `cells`) is infeasible
     /// without its cells after the step at which ψ is decided
-    /// ([`crate::relax::decided_at`]), the loop closure kept. Its
+    /// ([`crate::search::relax::decided_at`]), the loop closure kept. Its
     /// certificate, learnt from that program, then holds whatever the
     /// robot does between ψ's decision and coming to rest. Without it the
     /// certificates of Table I at dwell 1 often named where the robot
@@ -899,7 +912,8 @@ impl Search<'_, '_> {
         if world.planner.loop_end != LoopEnd::LastStep {
             return false;
         }
-        let Some(decided) = loop_start.and_then(|k| crate::relax::decided_at(world, cells, k))
+        let Some(decided) =
+            loop_start.and_then(|k| crate::search::relax::decided_at(world, cells, k))
         else {
             return false;
         };
@@ -981,7 +995,7 @@ impl Search<'_, '_> {
     /// repeated another's end with another loop start. Each one learnt is
     /// counted as a certificate (`Learnt::from_proposal` false). For a lone
     /// robot, moving a failed lasso's end to the loop start a proposal has
-    /// ([`crate::analogy`]) solves fewer programs (Table I at dwell 1,
+    /// ([`crate::search::analogy`]) solves fewer programs (Table I at dwell 1,
     /// k = 2..8: 19842 → 14381). In teams, before the analogies were used
     /// there, dropping these cost cross at dwell 1 175.9 → 208.8 s over
     /// three robot orders; beside the analogies, dropping them was a wash
@@ -1085,7 +1099,7 @@ impl FewerRobots<'_, '_> {
         }
         // No pair: the robots of the proposal's longest separation chains,
         // before the whole team.
-        crate::chains::chain_robot_sets(self.world, self.l, self.guards)
+        crate::search::chains::chain_robot_sets(self.world, self.l, self.guards)
             .into_iter()
             .take(CHAIN_SETS_TRIED)
             .find_map(|robots| self.infeasible_together(&robots))
@@ -1198,7 +1212,7 @@ fn own_guard_indices(guards: &[Guard], i: usize) -> Vec<usize> {
 const LONGER_LOOPS_TRIED: usize = 8;
 
 /// How many of a failed team proposal's longest separation chains
-/// ([`crate::chains::chain_robot_sets`]) are tried as the robots in
+/// ([`crate::search::chains::chain_robot_sets`]) are tried as the robots in
 /// conflict, when no pair is: each costs one program over its robots, and
 /// the longest are the likeliest. Not tuned.
 const CHAIN_SETS_TRIED: usize = 4;
@@ -1225,7 +1239,7 @@ fn separation_hints(
 ) -> SeparationHints {
     let cells = enc.cells_in_model(guard_lits, l);
     let world = enc.world();
-    let needed = crate::convex::planned_separation(world);
+    let needed = crate::search::convex::planned_separation(world);
     let mut hints = SeparationHints::new();
     let position = |i: usize, s: usize| -> Option<[f64; 2]> {
         let traj = alone[i]?;

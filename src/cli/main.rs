@@ -12,9 +12,9 @@ use std::sync::Arc;
 use std::time::Duration;
 
 mod bench;
-mod cli_render;
-mod cli_run;
-mod cli_test;
+mod render;
+mod run;
+mod test;
 
 /// Exit code: a plan was found (or, for `bench`, every row went through).
 const EXIT_OK: u8 = 0;
@@ -51,23 +51,23 @@ enum Command {
     ///
     /// Exit codes: 0 the executed run satisfies the mission and every safety check,
     /// 1 it does not (or there is no plan), 2 bad input, 3 internal error.
-    Run(cli_run::RunArgs),
+    Run(run::RunArgs),
     /// Recompute the verdict of a recorded run from its MCAP log alone.
     ///
     /// Exit codes: 0 satisfied, 1 violated, 2 not a complete run log.
-    Check(cli_run::CheckArgs),
+    Check(run::CheckArgs),
     /// Plan, execute and judge every world file given (a folder: every `*.toml` in it,
     /// recursively), each against its `[expect]` table; print one line per world.
     ///
     /// Exit codes: 0 every world met its expectation, 1 some world failed, 2 bad arguments.
-    Test(cli_test::TestArgs),
+    Test(test::TestArgs),
     /// Draw the figure of a recorded run from its MCAP log, as in the paper's Figs. 1–3:
     /// workspace, obstacles, labelled regions, and per robot the planned samples
     /// (dots) and the executed trajectory (a line). SVG or PNG, by the output's extension.
     ///
     /// Exit codes: 0 written, 2 bad input (not a complete run log, unknown
     /// extension, bad size; nothing is written), 3 internal error.
-    Render(cli_render::RenderArgs),
+    Render(render::RenderArgs),
 }
 
 #[derive(clap::Args)]
@@ -114,10 +114,10 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Plan(args) => ExitCode::from(run_plan(&args)),
         Command::Bench(args) => ExitCode::from(bench::run(&args)),
-        Command::Run(args) => ExitCode::from(cli_run::run(&args)),
-        Command::Check(args) => ExitCode::from(cli_run::check(&args)),
-        Command::Test(args) => ExitCode::from(cli_test::run(&args)),
-        Command::Render(args) => ExitCode::from(cli_render::run(&args)),
+        Command::Run(args) => ExitCode::from(run::run(&args)),
+        Command::Check(args) => ExitCode::from(run::check(&args)),
+        Command::Test(args) => ExitCode::from(test::run(&args)),
+        Command::Render(args) => ExitCode::from(render::run(&args)),
     }
 }
 

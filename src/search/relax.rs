@@ -24,9 +24,9 @@
 //! between two samples stays inside one hull or cell; otherwise the
 //! proposal's own program decides.
 
-use crate::convex::Guard;
-use crate::encode::Encoding;
 use crate::ltl::{holds_for_every_completion, AreaRef, Atom};
+use crate::search::convex::Guard;
+use crate::search::encode::Encoding;
 use crate::world::World;
 use varisat::Lit;
 
@@ -49,7 +49,7 @@ pub fn relax(
     cells: &[usize],
 ) -> Option<Relaxed> {
     let horizon = cells.len() - 1;
-    let (_, loop_start) = crate::convex::loop_closure(guard_lits.iter().map(|(_, g)| g))?;
+    let (_, loop_start) = crate::search::convex::loop_closure(guard_lits.iter().map(|(_, g)| g))?;
     // Step 0 is the start state and step 1 is entered from it, which need
     // not lie in any planning polygon: neither is relaxed.
     let mut relaxed: Vec<Option<usize>> = vec![None; horizon + 1];

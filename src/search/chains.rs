@@ -14,7 +14,7 @@
 //! robots it is the commonest reason a team proposal fails (cross with 8
 //! robots: 87 of its 200 certificates were chains of 4 to 7 robots).
 
-use crate::convex::{planned_separation, Guard};
+use crate::search::convex::{planned_separation, Guard};
 use crate::world::World;
 
 /// Slack of the chain test: only chains that clearly cannot fit are reported.
