@@ -62,6 +62,8 @@
 
 pub mod log;
 pub mod ltl;
+pub mod output;
+pub mod palette;
 pub mod plan;
 pub mod render;
 pub mod report;

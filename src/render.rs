@@ -26,7 +26,6 @@ use crate::world::World;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -170,38 +169,7 @@ pub enum RenderError {
     },
 }
 
-/// The colour of robot `i` (0-based, world order) as RGB: a strong colour,
-/// repeating after eight robots. Distinct from every [`region_colour`].
-pub fn robot_colour(i: usize) -> [u8; 3] {
-    const ROBOTS: [[u8; 3]; 8] = [
-        [0x1f, 0x77, 0xb4], // blue
-        [0xd6, 0x27, 0x28], // red
-        [0x2c, 0xa0, 0x2c], // green
-        [0x94, 0x67, 0xbd], // purple
-        [0xff, 0x7f, 0x0e], // orange
-        [0x8c, 0x56, 0x4b], // brown
-        [0xe3, 0x77, 0xc2], // pink
-        [0x17, 0xbe, 0xcf], // cyan
-    ];
-    ROBOTS[i % ROBOTS.len()]
-}
-
-/// The colour of region `i` (0-based, world order) as RGB, drawn translucent:
-/// a soft colour, repeating after eight regions. Distinct from every
-/// [`robot_colour`].
-pub fn region_colour(i: usize) -> [u8; 3] {
-    const REGIONS: [[u8; 3]; 8] = [
-        [0x66, 0xc2, 0xa5],
-        [0xfc, 0x8d, 0x62],
-        [0x8d, 0xa0, 0xcb],
-        [0xe7, 0x8a, 0xc3],
-        [0xa6, 0xd8, 0x54],
-        [0xff, 0xd9, 0x2f],
-        [0xe5, 0xc4, 0x94],
-        [0xb3, 0xb3, 0xb3],
-    ];
-    REGIONS[i % REGIONS.len()]
-}
+pub use crate::palette::{region_colour, robot_colour};
 
 fn rgb(c: [u8; 3]) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
@@ -475,29 +443,12 @@ pub fn render_log(log: &Log, options: &RenderOptions, out: &Path) -> Result<Figu
     Ok(figure)
 }
 
-/// Writes `bytes` to a temporary file beside `path` and renames it into place.
+/// Writes the figure atomically ([`crate::output`]).
 fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
-    let error = |e: std::io::Error| RenderError::Write {
+    crate::output::write_atomically(path, bytes).map_err(|e| RenderError::Write {
         path: path.to_path_buf(),
         message: e.to_string(),
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(error)?;
-    tmp.write_all(bytes).map_err(error)?;
-    // A temporary file is private (0600); a figure is for everyone to read.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(error)?;
-    }
-    tmp.as_file().sync_all().map_err(error)?;
-    tmp.persist(path).map_err(|e| error(e.error))?;
-    Ok(())
+    })
 }
 
 fn encode_png(pixels: &[u8], width: u32, height: u32) -> Result<Vec<u8>, png::EncodingError> {

@@ -1,6 +1,7 @@
 //! The machine-readable answer of `smcplan plan --json` (schema documented in
 //! the README), shared by the command line and by tests that read it back.
 
+use crate::log::{HorizonSummary, SolverSummary};
 use crate::plan::{Plan, RobotPlan};
 use crate::search::{Outcome, Solved, Stats};
 use crate::world::World;
@@ -98,4 +99,27 @@ pub fn cells(world: &World) -> Vec<CellReport> {
             neighbours: c.neighbours.clone(),
         })
         .collect()
+}
+
+/// The figures of a search that a run log replays on `/log`.
+pub fn solver_summary(stats: &Stats) -> SolverSummary {
+    SolverSummary {
+        horizons: stats
+            .progress
+            .iter()
+            .map(|p| HorizonSummary {
+                horizon: p.horizon,
+                iterations: p.iterations,
+                certificates: p.certificates,
+                elapsed_seconds: p.elapsed_seconds,
+                ended: p.ended.to_string(),
+            })
+            .collect(),
+        horizon: stats.horizon,
+        dwell: stats.dwell,
+        iterations: stats.iterations,
+        certificates: stats.certificates,
+        lp_solves: stats.lp_solves,
+        total_seconds: stats.total_seconds,
+    }
 }

@@ -8,7 +8,7 @@ mod common;
 use common::robot_plan;
 use foxglove::schemas::{log::Level, FrameTransform, Log as FoxLog, SceneUpdate};
 use prost::Message as _;
-use smcplan::log::record::display_stride;
+use smcplan::log::display_stride;
 use smcplan::log::writer::{ChannelSpec, LogWriter, Sink, CHUNK_SECONDS};
 use smcplan::log::{Log, TopicDoc, TOPICS};
 use smcplan::{Plan, World};

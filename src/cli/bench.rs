@@ -17,12 +17,12 @@ mod row;
 mod sim;
 mod tables;
 
+use crate::common::{write_output, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use indicatif::ProgressBar;
 use row::Row;
 use smcplan::{LoopEnd, PlanOptions, World};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::Duration;
 use tables::{Family, Paper};
 
@@ -56,7 +56,7 @@ pub struct BenchArgs {
     /// Which lassos a plan may be, for every instance (default: each world's
     /// own, `any` for the generated worlds): `any` loop start, as in the
     /// paper, or `last`, only the last plan step repeating (see `plan --help`).
-    #[arg(long = "loop", value_name = "LOOP", value_parser = crate::loop_end_parser())]
+    #[arg(long = "loop", value_name = "LOOP", value_parser = crate::common::loop_end_parser())]
     loop_end: Option<LoopEnd>,
     /// Solve a lone robot's every proposal with its cell at every step, instead
     /// of first relaxing the steps the mission does not need to a convex piece
@@ -239,7 +239,7 @@ pub fn run(args: &BenchArgs) -> u8 {
         eprintln!(
             "error: --timeout must be a positive number of seconds, --repeat and --orders at least 1"
         );
-        return super::EXIT_BAD_INPUT;
+        return EXIT_BAD_INPUT;
     }
     if args.sim {
         return run_sim(args);
@@ -249,11 +249,11 @@ pub fn run(args: &BenchArgs) -> u8 {
         for j in &jobs {
             println!("{}", j.name);
         }
-        return super::EXIT_OK;
+        return EXIT_OK;
     }
     if jobs.is_empty() {
         eprintln!("error: no instance matches; `smcplan bench --list` names them");
-        return super::EXIT_BAD_INPUT;
+        return EXIT_BAD_INPUT;
     }
     // Every world is loaded (and its cells computed) before any timing, so
     // that bad input stops the sweep before it starts.
@@ -265,15 +265,10 @@ pub fn run(args: &BenchArgs) -> u8 {
         Ok(w) => w,
         Err(e) => {
             eprintln!("error: {e}");
-            return super::EXIT_BAD_INPUT;
+            return EXIT_BAD_INPUT;
         }
     };
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        // Without a handler Ctrl-C ends the process at once, which is acceptable.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    }
+    let interrupt = crate::common::interrupt_flag();
     let options = PlanOptions {
         timeout: Some(Duration::from_secs_f64(args.timeout)),
         interrupt: Some(interrupt.clone()),
@@ -284,9 +279,8 @@ pub fn run(args: &BenchArgs) -> u8 {
     let mut csv = row::csv_header();
     if let Some(path) = &args.csv {
         // The header alone, so that an unwritable path stops the sweep before it starts.
-        if let Err(e) = super::write_atomically(path, csv.as_bytes()) {
-            eprintln!("error: cannot write {}: {e}", path.display());
-            return super::EXIT_BAD_INPUT;
+        if !write_output(path, csv.as_bytes()) {
+            return EXIT_BAD_INPUT;
         }
     }
     let progress = progress::progress(jobs.len() as u64);
@@ -342,10 +336,9 @@ pub fn run(args: &BenchArgs) -> u8 {
         });
         if let Some(path) = &args.csv {
             csv.push_str(&row::csv_line(&row));
-            if let Err(e) = super::write_atomically(path, csv.as_bytes()) {
+            if !write_output(path, csv.as_bytes()) {
                 progress.finish_and_clear();
-                eprintln!("error: cannot write {}: {e}", path.display());
-                return super::EXIT_BAD_INPUT;
+                return EXIT_BAD_INPUT;
             }
         }
         group.push(row);
@@ -353,15 +346,15 @@ pub fn run(args: &BenchArgs) -> u8 {
             end_group(&mut group, &progress);
             progress.finish_and_clear();
             eprintln!("interrupted: the sweep stopped after {}", job.name);
-            return super::EXIT_NO_PLAN;
+            return EXIT_FAILED;
         }
     }
     end_group(&mut group, &progress);
     progress.finish_and_clear();
     if failed {
-        super::EXIT_NO_PLAN
+        EXIT_FAILED
     } else {
-        super::EXIT_OK
+        EXIT_OK
     }
 }
 
@@ -379,7 +372,7 @@ fn run_sim(args: &BenchArgs) -> u8 {
         Ok(w) => w,
         Err(e) => {
             eprintln!("error: {e}");
-            return super::EXIT_BAD_INPUT;
+            return EXIT_BAD_INPUT;
         }
     };
     let progress = progress::progress(worlds.len() as u64);
@@ -407,9 +400,9 @@ fn run_sim(args: &BenchArgs) -> u8 {
     }
     progress.finish_and_clear();
     if failed {
-        super::EXIT_NO_PLAN
+        EXIT_FAILED
     } else {
-        super::EXIT_OK
+        EXIT_OK
     }
 }
 

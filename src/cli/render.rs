@@ -1,16 +1,10 @@
 //! `smcplan render`: the figure of a recorded run, from its MCAP log.
 
+use crate::common::{EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK};
 use smcplan::log::LogError;
 use smcplan::render::{render_log, Format, RenderError, RenderOptions};
 use smcplan::Log;
 use std::path::PathBuf;
-
-/// Exit code: the figure was written.
-const EXIT_OK: u8 = 0;
-/// Exit code: bad input (the log, the output name, the size).
-const EXIT_BAD_INPUT: u8 = 2;
-/// Exit code: internal error (drawing failed).
-const EXIT_INTERNAL: u8 = 3;
 
 /// Arguments of `smcplan render`.
 #[derive(clap::Args)]

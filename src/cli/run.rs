@@ -1,22 +1,14 @@
 //! `smcplan run` (plan or load a plan, execute it in physics, log it, judge
 //! it) and `smcplan check` (judge a recorded run again from its log alone).
 
-use smcplan::log::{write_run, Log, LogError, Run};
+use crate::common::{verdict_exit, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_VIOLATED};
+use smcplan::log::{write_run, LogError, Run};
 use smcplan::render::RenderOptions;
 use smcplan::report::PlanReport;
-use smcplan::{LoopEnd, Outcome, Plan, PlanOptions, SimError, SimOptions, Verdict, World};
+use smcplan::{LoopEnd, Outcome, Plan, PlanOptions, SimError, SimOptions, Stats, World};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-
-/// Exit code: satisfied.
-const EXIT_OK: u8 = 0;
-/// Exit code: violated (or no plan to run).
-const EXIT_VIOLATED: u8 = 1;
-/// Exit code: bad input.
-const EXIT_BAD_INPUT: u8 = 2;
-/// Exit code: internal error.
-const EXIT_INTERNAL: u8 = 3;
 
 /// Arguments of `smcplan run`.
 #[derive(clap::Args)]
@@ -65,24 +57,6 @@ pub struct RunArgs {
     live_wait: f64,
 }
 
-/// Arguments of `smcplan check`.
-#[derive(clap::Args)]
-pub struct CheckArgs {
-    /// The log (an MCAP file written by `smcplan run`).
-    log: PathBuf,
-    /// Print one JSON object (the verdict) instead of text.
-    #[arg(long)]
-    json: bool,
-}
-
-fn ctrl_c_flag() -> Arc<AtomicBool> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
-    // A second handler cannot be installed in this process; running still works without one.
-    let _ = ctrlc::set_handler(move || f.store(true, Ordering::Relaxed));
-    flag
-}
-
 /// Reads `--plan`: a `PlanReport` (status sat) or a bare plan.
 fn read_plan(path: &Path) -> Result<Plan, String> {
     let text = std::fs::read_to_string(path)
@@ -104,6 +78,72 @@ fn read_plan(path: &Path) -> Result<Plan, String> {
     })
 }
 
+/// The plan to execute: read from `--plan` and re-checked against the
+/// world, or planned; `Err` is the exit code, with the reason printed.
+fn obtain_plan(
+    world: &World,
+    args: &RunArgs,
+    interrupt: &Arc<AtomicBool>,
+) -> Result<(Plan, Option<Stats>), u8> {
+    match &args.plan {
+        Some(path) => {
+            let plan = match read_plan(path) {
+                Ok(p) => p,
+                Err(m) => {
+                    eprintln!("error: {m}");
+                    return Err(EXIT_BAD_INPUT);
+                }
+            };
+            if let Err(e) = smcplan::sim::check_plan(world, &plan) {
+                eprintln!("error: {}: {e}", path.display());
+                return Err(EXIT_BAD_INPUT);
+            }
+            if let Err(problems) = smcplan::plan::verify(world, &plan) {
+                eprintln!(
+                    "error: {}: the plan fails the independent re-check against {}:",
+                    path.display(),
+                    args.world.display()
+                );
+                for p in problems {
+                    eprintln!("  {p}");
+                }
+                return Err(EXIT_BAD_INPUT);
+            }
+            Ok((plan, None))
+        }
+        None => {
+            let plan_options = PlanOptions {
+                interrupt: Some(interrupt.clone()),
+                ..PlanOptions::default()
+            };
+            let solved = match smcplan::plan(world, &plan_options) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: {}: {e}", args.world.display());
+                    return Err(EXIT_INTERNAL);
+                }
+            };
+            match solved.outcome {
+                Outcome::Sat(plan) => Ok((plan, Some(solved.stats))),
+                Outcome::Unsat => {
+                    eprintln!(
+                        "{}: unsat: no plan up to horizon {}; nothing to run",
+                        world.name, solved.stats.horizon
+                    );
+                    if world.planner.loop_end == LoopEnd::LastStep {
+                        eprintln!("  (planner.loop = \"last\": only plans that end at rest were searched; a mission that needs perpetual motion has none)");
+                    }
+                    Err(EXIT_VIOLATED)
+                }
+                Outcome::Unknown { reason } => {
+                    eprintln!("{}: unknown ({reason}); nothing to run", world.name);
+                    Err(EXIT_VIOLATED)
+                }
+            }
+        }
+    }
+}
+
 /// `smcplan run`.
 pub fn run(args: &RunArgs) -> u8 {
     let world = match World::from_file(&args.world) {
@@ -116,7 +156,7 @@ pub fn run(args: &RunArgs) -> u8 {
     for w in &world.warnings {
         eprintln!("warning: {}: {w}", args.world.display());
     }
-    let interrupt = ctrl_c_flag();
+    let interrupt = crate::common::interrupt_flag();
     let options = SimOptions {
         rate: args.rate,
         loops: args.loops,
@@ -141,62 +181,9 @@ pub fn run(args: &RunArgs) -> u8 {
         eprintln!("error: --live-wait must be a number of seconds ≥ 0");
         return EXIT_BAD_INPUT;
     }
-    let (plan, stats) = match &args.plan {
-        Some(path) => {
-            let plan = match read_plan(path) {
-                Ok(p) => p,
-                Err(m) => {
-                    eprintln!("error: {m}");
-                    return EXIT_BAD_INPUT;
-                }
-            };
-            if let Err(e) = smcplan::sim::check_plan(&world, &plan) {
-                eprintln!("error: {}: {e}", path.display());
-                return EXIT_BAD_INPUT;
-            }
-            if let Err(problems) = smcplan::plan::verify(&world, &plan) {
-                eprintln!(
-                    "error: {}: the plan fails the independent re-check against {}:",
-                    path.display(),
-                    args.world.display()
-                );
-                for p in problems {
-                    eprintln!("  {p}");
-                }
-                return EXIT_BAD_INPUT;
-            }
-            (plan, None)
-        }
-        None => {
-            let plan_options = PlanOptions {
-                interrupt: Some(interrupt.clone()),
-                ..PlanOptions::default()
-            };
-            let solved = match smcplan::plan(&world, &plan_options) {
-                Ok(s) => s,
-                Err(e) => {
-                    eprintln!("error: {}: {e}", args.world.display());
-                    return EXIT_INTERNAL;
-                }
-            };
-            match solved.outcome {
-                Outcome::Sat(plan) => (plan, Some(solved.stats)),
-                Outcome::Unsat => {
-                    eprintln!(
-                        "{}: unsat: no plan up to horizon {}; nothing to run",
-                        world.name, solved.stats.horizon
-                    );
-                    if world.planner.loop_end == LoopEnd::LastStep {
-                        eprintln!("  (planner.loop = \"last\": only plans that end at rest were searched; a mission that needs perpetual motion has none)");
-                    }
-                    return EXIT_VIOLATED;
-                }
-                Outcome::Unknown { reason } => {
-                    eprintln!("{}: unknown ({reason}); nothing to run", world.name);
-                    return EXIT_VIOLATED;
-                }
-            }
-        }
+    let (plan, stats) = match obtain_plan(&world, args, &interrupt) {
+        Ok(p) => p,
+        Err(code) => return code,
     };
     let execution = match smcplan::execute(&world, &plan, &options) {
         Ok(x) => x,
@@ -210,12 +197,13 @@ pub fn run(args: &RunArgs) -> u8 {
         }
     };
     let verdict = smcplan::verdict(&world, &execution);
+    let summary = stats.as_ref().map(smcplan::report::solver_summary);
     let run = Run {
         world: &world,
         plan: &plan,
         execution: &execution,
         verdict: &verdict,
-        stats: stats.as_ref(),
+        stats: summary.as_ref(),
     };
     let path = match write_run(&run, args.log.as_deref(), Some(&interrupt)) {
         Ok(p) => p,
@@ -279,7 +267,7 @@ pub fn run(args: &RunArgs) -> u8 {
             return EXIT_BAD_INPUT;
         }
     }
-    exit_code(&verdict)
+    verdict_exit(&verdict)
 }
 
 /// `--live`: serve the run to a Foxglove viewer, paced to real time. The
@@ -291,7 +279,9 @@ fn live(run: &Run, args: &RunArgs, interrupt: &AtomicBool) -> Result<(), LogErro
     let url = server.url();
     eprintln!("live: serving {url} (Foxglove: Open connection → Foxglove WebSocket → {url})");
     let wait = std::time::Duration::from_secs_f64(args.live_wait);
-    if !server.wait_for_client(wait, Some(interrupt)) && !interrupt.load(Ordering::Relaxed) {
+    if !server.wait_for_client(wait, Some(interrupt))
+        && !interrupt.load(std::sync::atomic::Ordering::Relaxed)
+    {
         eprintln!(
             "live: no viewer connected within {} s; playing anyway",
             args.live_wait
@@ -314,51 +304,4 @@ fn live(run: &Run, args: &RunArgs, interrupt: &AtomicBool) -> Result<(), LogErro
 #[cfg(not(feature = "live"))]
 fn live(_: &Run, _: &RunArgs, _: &AtomicBool) -> Result<(), LogError> {
     unreachable!("--live is refused up front in builds without the `live` feature")
-}
-
-fn exit_code(verdict: &Verdict) -> u8 {
-    if verdict.satisfied() {
-        EXIT_OK
-    } else {
-        EXIT_VIOLATED
-    }
-}
-
-/// `smcplan check`.
-pub fn check(args: &CheckArgs) -> u8 {
-    let log = match Log::open(&args.log) {
-        Ok(l) => l,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
-        }
-    };
-    let verdict = match log.verdict() {
-        Ok(v) => v,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
-        }
-    };
-    let agrees = log.recorded_verdict.as_ref() == Some(&verdict);
-    if args.json {
-        let out = serde_json::json!({
-            "log": args.log.display().to_string(),
-            "satisfied": verdict.satisfied(),
-            "agrees_with_recorded": agrees,
-            "verdict": verdict,
-        });
-        println!("{out:#}");
-    } else {
-        print!("{verdict}");
-        match &log.recorded_verdict {
-            Some(_) if agrees => println!("  (the same verdict as recorded in the log)"),
-            Some(v) => println!(
-                "  note: the log recorded a different verdict ({}); the one above is recomputed from the recorded states",
-                if v.satisfied() { "satisfied" } else { "violated" }
-            ),
-            None => println!("  note: the log holds no readable recorded verdict"),
-        }
-    }
-    exit_code(&verdict)
 }

@@ -11,6 +11,7 @@
 //! verdict = "violated"    # "satisfied" (default when sat) or "violated"
 //! ```
 
+use crate::common::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use smcplan::{Outcome, PlanOptions, SimError, SimOptions, World};
 use std::fmt;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -18,13 +19,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
-
-/// Exit code: every world met its expectation.
-const EXIT_OK: u8 = 0;
-/// Exit code: at least one world failed.
-const EXIT_FAILED: u8 = 1;
-/// Exit code: bad arguments (no world files, unreadable folder, bad option).
-const EXIT_BAD_INPUT: u8 = 2;
 
 /// Arguments of `smcplan test`.
 #[derive(clap::Args)]
@@ -371,12 +365,7 @@ pub fn run(args: &TestArgs) -> u8 {
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     }
     .min(files.len());
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        // A second handler cannot be installed in this process; testing still works without one.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    }
+    let interrupt = crate::common::interrupt_flag();
     let started = Instant::now();
     let next = AtomicUsize::new(0);
     // Results by index, and how many of them have been printed (in file order).
@@ -410,8 +399,7 @@ pub fn run(args: &TestArgs) -> u8 {
     );
     if let Some(path) = &args.junit {
         let xml = junit(&results, total);
-        if let Err(e) = crate::write_atomically(path, xml.as_bytes()) {
-            eprintln!("error: cannot write {}: {e}", path.display());
+        if !crate::common::write_output(path, &xml.into_bytes()) {
             return EXIT_BAD_INPUT;
         }
     }

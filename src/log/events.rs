@@ -3,7 +3,7 @@
 //!
 //! At time 0: the run (world, mission), the solver's progress (one line per
 //! horizon tried, with its proposals and certificates, from
-//! [`crate::search::Stats::progress`]) or, for a plan read from a file, that
+//! [`super::SolverSummary`]) or, for a plan read from a file, that
 //! there are no solver statistics. During the run: every change of a
 //! robot's regions (INFO), every violation the checks found at the moment
 //! it starts — ERROR for contact with an obstacle, the workspace boundary or
@@ -12,10 +12,10 @@
 //! moment that explains it (ERROR). At the end: the verdict (INFO when
 //! satisfied, ERROR when not).
 
-use super::record::{log_time, Recorder, Run};
 use super::scene::{encode, foxglove_channel, timestamp};
 use super::writer::{ChannelId, Sink};
 use super::LogError;
+use super::{log_time, Recorder, Run};
 use crate::sim::{Violated, Violation};
 use foxglove::schemas::{log::Level, Log};
 
@@ -104,7 +104,7 @@ pub fn events(run: &Run) -> Vec<Event> {
     );
     match run.stats {
         Some(stats) => {
-            for p in &stats.progress {
+            for p in &stats.horizons {
                 at(
                     0,
                     Level::Info,

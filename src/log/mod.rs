@@ -29,7 +29,7 @@ pub mod scene;
 pub mod writer;
 
 pub use read::{ChannelInfo, Log};
-pub use record::{write_run, Run};
+pub use record::write_run;
 
 /// One channel (or one family of channels) of a run log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,7 +107,110 @@ pub const TOPICS: &[TopicDoc] = &[
     },
 ];
 
+use crate::plan::Plan;
+use crate::sim::Execution;
+use crate::verdict::Verdict;
+use crate::world::World;
 use std::path::PathBuf;
+use writer::Sink;
+
+/// Everything about one run that a log records.
+#[derive(Debug, Clone, Copy)]
+pub struct Run<'a> {
+    /// The world (its [`World::source`] is embedded).
+    pub world: &'a World,
+    /// The plan executed.
+    pub plan: &'a Plan,
+    /// The execution.
+    pub execution: &'a Execution,
+    /// The verdict on it.
+    pub verdict: &'a Verdict,
+    /// What the search that made the plan reported (the `/log` channel
+    /// replays its progress); `None` for a plan read from a file.
+    pub stats: Option<&'a SolverSummary>,
+}
+
+impl Run<'_> {
+    /// Physics frames per robot (the initial state and one per physics step).
+    pub fn frames(&self) -> usize {
+        self.execution.robots.first().map_or(0, |r| r.frames.len())
+    }
+
+    /// Simulation time of physics frame `f` (s).
+    pub fn time(&self, f: usize) -> f64 {
+        self.execution.robots.first().map_or(0.0, |r| r.frames[f].t)
+    }
+
+    /// Whether frame `f` is a display frame (see [`display_stride`]).
+    pub fn is_display_frame(&self, f: usize) -> bool {
+        f.is_multiple_of(display_stride(self.execution.step)) || f + 1 == self.frames()
+    }
+}
+
+/// The scene, the transforms and the plot channels are written at a display
+/// rate of at least this many frames per second of simulation time
+/// (Foxglove draws at screen rate; every physics step would only make the
+/// file larger).
+pub const DISPLAY_RATE: f64 = 30.0;
+
+/// Physics frames per display frame for a physics step of `step` seconds:
+/// the largest whole number that keeps the display rate at or above
+/// [`DISPLAY_RATE`] (3 at the default 100 Hz physics: 33 frames per second).
+/// The display frames are every `display_stride`-th physics frame from 0, and
+/// the last frame.
+pub fn display_stride(step: f64) -> usize {
+    ((1.0 / (DISPLAY_RATE * step) + 1e-9).floor() as usize).max(1)
+}
+
+/// A group of channels of a run's log.
+pub trait Recorder {
+    /// Registers the group's channels.
+    fn start(&mut self, out: &mut dyn Sink, run: &Run) -> Result<(), LogError>;
+    /// Writes the group's messages for physics frame `f` (0 is the initial
+    /// state; every robot has one frame per physics step), in time order.
+    fn frame(&mut self, out: &mut dyn Sink, run: &Run, f: usize) -> Result<(), LogError>;
+}
+
+/// Simulation time in seconds as MCAP log time (nanoseconds).
+pub fn log_time(t: f64) -> u64 {
+    (t.max(0.0) * 1e9).round() as u64
+}
+
+/// The search's figures that a log replays on `/log`: plain numbers, so
+/// that the log does not depend on the planner's own types (the conversion
+/// from the planner's statistics is in [`crate::report`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SolverSummary {
+    /// One entry per horizon searched, in order.
+    pub horizons: Vec<HorizonSummary>,
+    /// The Boolean horizon of the answer.
+    pub horizon: usize,
+    /// Dynamics steps per plan step.
+    pub dwell: usize,
+    /// SMC iterations in all.
+    pub iterations: usize,
+    /// Certificates learnt in all.
+    pub certificates: usize,
+    /// Convex programs solved in all.
+    pub lp_solves: usize,
+    /// Wall-clock seconds of the whole search.
+    pub total_seconds: f64,
+}
+
+/// How one horizon of the search went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HorizonSummary {
+    /// The Boolean horizon L.
+    pub horizon: usize,
+    /// Proposals checked at this horizon.
+    pub iterations: usize,
+    /// Certificates learnt at this horizon.
+    pub certificates: usize,
+    /// Wall-clock seconds since the search started, when this horizon ended.
+    pub elapsed_seconds: f64,
+    /// How the horizon ended (`no region plan`, `plan found`, `stopped`).
+    pub ended: String,
+}
 
 /// Attachment holding the world file's text.
 pub const WORLD_ATTACHMENT: &str = "world.toml";

@@ -17,9 +17,9 @@
 //!   robots' executed positions; a Plot path is
 //!   `/mission/propositions.values[0].value`.
 
-use super::record::{log_time, Recorder, Run};
 use super::writer::{ChannelId, ChannelSpec, Sink};
 use super::LogError;
+use super::{log_time, Recorder, Run};
 use crate::ltl::{AreaRef, Atom, Formula, Vocabulary};
 use crate::sim::checks::{clearance, walls};
 use crate::world::World;

@@ -6,74 +6,12 @@
 
 use super::writer::{ChannelId, ChannelSpec, LogWriter, Sink};
 use super::{
-    events, plot, scene, LogError, FORMAT_VERSION, PLAN_ATTACHMENT, RUN_METADATA,
-    STATE_SCHEMA_NAME, VERDICT_METADATA, WORLD_ATTACHMENT,
+    events, log_time, plot, scene, LogError, Recorder, Run, FORMAT_VERSION, PLAN_ATTACHMENT,
+    RUN_METADATA, STATE_SCHEMA_NAME, VERDICT_METADATA, WORLD_ATTACHMENT,
 };
-use crate::plan::Plan;
-use crate::search::Stats;
-use crate::sim::Execution;
-use crate::verdict::Verdict;
-use crate::world::World;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-
-/// Everything about one run that a log records.
-#[derive(Debug, Clone, Copy)]
-pub struct Run<'a> {
-    /// The world (its [`World::source`] is embedded).
-    pub world: &'a World,
-    /// The plan executed.
-    pub plan: &'a Plan,
-    /// The execution.
-    pub execution: &'a Execution,
-    /// The verdict on it.
-    pub verdict: &'a Verdict,
-    /// The planner's statistics when this run planned (the `/log` channel
-    /// replays its progress); `None` for a plan read from a file.
-    pub stats: Option<&'a Stats>,
-}
-
-impl Run<'_> {
-    /// Physics frames per robot (the initial state and one per physics step).
-    pub fn frames(&self) -> usize {
-        self.execution.robots.first().map_or(0, |r| r.frames.len())
-    }
-
-    /// Simulation time of physics frame `f` (s).
-    pub fn time(&self, f: usize) -> f64 {
-        self.execution.robots.first().map_or(0.0, |r| r.frames[f].t)
-    }
-
-    /// Whether frame `f` is a display frame (see [`display_stride`]).
-    pub fn is_display_frame(&self, f: usize) -> bool {
-        f.is_multiple_of(display_stride(self.execution.step)) || f + 1 == self.frames()
-    }
-}
-
-/// The scene, the transforms and the plot channels are written at a display
-/// rate of at least this many frames per second of simulation time
-/// (Foxglove draws at screen rate; every physics step would only make the
-/// file larger).
-pub const DISPLAY_RATE: f64 = 30.0;
-
-/// Physics frames per display frame for a physics step of `step` seconds:
-/// the largest whole number that keeps the display rate at or above
-/// [`DISPLAY_RATE`] (3 at the default 100 Hz physics: 33 frames per second).
-/// The display frames are every `display_stride`-th physics frame from 0, and
-/// the last frame.
-pub fn display_stride(step: f64) -> usize {
-    ((1.0 / (DISPLAY_RATE * step) + 1e-9).floor() as usize).max(1)
-}
-
-/// A group of channels of a run's log.
-pub trait Recorder {
-    /// Registers the group's channels.
-    fn start(&mut self, out: &mut dyn Sink, run: &Run) -> Result<(), LogError>;
-    /// Writes the group's messages for physics frame `f` (0 is the initial
-    /// state; every robot has one frame per physics step), in time order.
-    fn frame(&mut self, out: &mut dyn Sink, run: &Run, f: usize) -> Result<(), LogError>;
-}
 
 /// The channel groups every run log has: the robot states, the Foxglove
 /// scene and transforms ([`scene`]), the `/log` messages ([`events`]) and
@@ -180,11 +118,6 @@ impl Recorder for RobotStates {
         }
         Ok(())
     }
-}
-
-/// Simulation time in seconds as MCAP log time (nanoseconds).
-pub fn log_time(t: f64) -> u64 {
-    (t.max(0.0) * 1e9).round() as u64
 }
 
 /// Writes the log of `run` to `path` (replacing it), or when `path` is

@@ -16,14 +16,14 @@
 //!   message per robot): `world` → `robot/<name>`, so that a 3D panel can
 //!   follow one robot.
 //!
-//! Colours come from the figures' palette ([`crate::render::robot_colour`],
-//! [`crate::render::region_colour`]): strong colours for robots, soft ones
+//! Colours come from the figures' palette ([`crate::palette::robot_colour`],
+//! [`crate::palette::region_colour`]): strong colours for robots, soft ones
 //! for regions, and every channel (and the plot legend order) uses the same
 //! indices.
 
-use super::record::{log_time, Recorder, Run};
 use super::writer::{ChannelId, ChannelSpec, Sink};
 use super::LogError;
+use super::{log_time, Recorder, Run};
 use crate::world::Polygon;
 use foxglove::schemas::{
     line_primitive, Color, CubePrimitive, FrameTransform, LinePrimitive, Point3, Pose, Quaternion,
@@ -65,16 +65,16 @@ fn unit(c: [u8; 3]) -> Rgb {
 }
 
 /// Robot `i`'s colour (index in world order): the figures' colour
-/// ([`crate::render::robot_colour`]), so that a robot looks the same in
+/// ([`crate::palette::robot_colour`]), so that a robot looks the same in
 /// Foxglove and in `smcplan render`.
 pub fn robot_colour(i: usize) -> Rgb {
-    unit(crate::render::robot_colour(i))
+    unit(crate::palette::robot_colour(i))
 }
 
 /// Region `k`'s colour (index in world order): the figures' colour
-/// ([`crate::render::region_colour`]), never one of the robots'.
+/// ([`crate::palette::region_colour`]), never one of the robots'.
 pub fn region_colour(k: usize) -> Rgb {
-    unit(crate::render::region_colour(k))
+    unit(crate::palette::region_colour(k))
 }
 
 fn colour(rgb: Rgb, a: f64) -> Option<Color> {
@@ -527,7 +527,7 @@ mod tests {
         for r in &robots {
             assert!(!regions.contains(r), "{r:?}");
         }
-        assert_eq!(robot_colour(1), unit(crate::render::robot_colour(1)));
+        assert_eq!(robot_colour(1), unit(crate::palette::robot_colour(1)));
         assert_eq!(region_colour(8), region_colour(0));
     }
 }

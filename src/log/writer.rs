@@ -1,9 +1,9 @@
 //! A small MCAP writer that never leaves a partial file under its final name:
-//! it writes to a hidden temporary file beside the target
-//! (`.<name>.<random>.part`, e.g. `logs/.cross-4-20261213-120000.mcap.Xa3k9Q.part`)
-//! and renames it into place when the file is complete. Dropping a
-//! [`LogWriter`] without [`LogWriter::finish`] (an error, a panic, Ctrl-C)
-//! deletes the temporary file.
+//! it writes through [`crate::output::AtomicFile`] (a hidden temporary file
+//! beside the target, e.g. `logs/.cross-4-20261213-120000.mcap.Xa3k9Q.part`,
+//! renamed into place when the file is complete). Dropping a [`LogWriter`]
+//! without [`LogWriter::finish`] (an error, a panic, Ctrl-C) deletes the
+//! temporary file.
 //!
 //! Messages go into zstd-compressed chunks, and a chunk is closed and handed
 //! to the operating system after [`CHUNK_SECONDS`] of log time or
@@ -18,13 +18,13 @@
 //! view's server (module `live`, with the `live` feature).
 
 use super::LogError;
+use crate::output::AtomicFile;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, WriteOptions, Writer};
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use tempfile::NamedTempFile;
 
 /// Log time after which the open chunk is closed and written out, so that
 /// Foxglove can seek at this granularity and a killed run loses at most this
@@ -96,7 +96,7 @@ enum Target {
 
 /// An MCAP file being written (see the module documentation).
 pub struct LogWriter {
-    writer: Option<Writer<BufWriter<NamedTempFile>>>,
+    writer: Option<Writer<BufWriter<AtomicFile>>>,
     target: Target,
     sequences: BTreeMap<u16, u32>,
     /// Log time of the first message of the open chunk.
@@ -119,33 +119,23 @@ impl LogWriter {
         let path = match &target {
             Target::Replace(p) | Target::Fresh(p) => p.clone(),
         };
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
         let io = |e: std::io::Error| LogError::Io {
             path: path.clone(),
             message: e.to_string(),
         };
-        std::fs::create_dir_all(&dir).map_err(io)?;
-        let stem = path
-            .file_name()
-            .map_or_else(|| "log".to_string(), |s| s.to_string_lossy().into_owned());
-        let prefix = format!(".{stem}.");
-        let tmp = tempfile::Builder::new()
-            .prefix(&prefix)
-            .suffix(".part")
-            .tempfile_in(&dir)
-            .map_err(io)?;
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let tmp = AtomicFile::create(&path).map_err(io)?;
         let options = WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .chunk_size(Some(CHUNK_BYTES))
             // One thread: the machine's cores are better spent elsewhere,
             // and the output does not depend on how many there are.
             .compression_threads(0)
-            // zstd level 1 rather than the crate's default: `run --plan` of
-            // fig1-team-4 took 0.50 s instead of 0.55 s, and its log came
-            // out at 10.0 MB instead of 10.3 MB.
+            // zstd level 1 rather than the crate's default: a run's log is
+            // written once and read a few times, so speed beats the last few
+            // per cent of size.
             .compression_level(1)
             .profile("")
             .library(concat!("smcplan/", env!("CARGO_PKG_VERSION")));
@@ -176,7 +166,7 @@ impl LogWriter {
         }
     }
 
-    fn inner(&mut self) -> &mut Writer<BufWriter<NamedTempFile>> {
+    fn inner(&mut self) -> &mut Writer<BufWriter<AtomicFile>> {
         // `writer` is only taken by `finish`, which consumes `self`.
         self.writer
             .as_mut()
@@ -227,34 +217,11 @@ impl LogWriter {
             .into_inner()
             .into_inner()
             .map_err(|e| io(e.into_error()))?;
-        // A temporary file is private (0600); a log is an ordinary file.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            let mode = std::fs::Permissions::from_mode(0o644);
-            tmp.as_file().set_permissions(mode).map_err(io)?;
-        }
-        tmp.as_file().sync_all().map_err(io)?;
         match &self.target {
-            Target::Replace(p) => {
-                tmp.persist(p).map_err(|e| io(e.error))?;
-                Ok(p.clone())
-            }
-            Target::Fresh(p) => {
-                let mut tmp = tmp;
-                for n in 1..1000 {
-                    let candidate = if n == 1 { p.clone() } else { numbered(p, n) };
-                    match tmp.persist_noclobber(&candidate) {
-                        Ok(_) => return Ok(candidate),
-                        Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => {
-                            tmp = e.file;
-                        }
-                        Err(e) => return Err(io(e.error)),
-                    }
-                }
-                Err(io(std::io::Error::other("too many logs of the same name")))
-            }
+            Target::Replace(_) => tmp.commit(),
+            Target::Fresh(_) => tmp.commit_fresh(),
         }
+        .map_err(io)
     }
 }
 
@@ -299,16 +266,4 @@ impl Sink for LogWriter {
         let r = self.inner().write_to_known_channel(&header, data);
         r.map_err(|e| self.mcap_error(e))
     }
-}
-
-/// `dir/name-N.ext` for `dir/name.ext`.
-fn numbered(path: &Path, n: usize) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    let name = match path.extension() {
-        Some(ext) => format!("{stem}-{n}.{}", ext.to_string_lossy()),
-        None => format!("{stem}-{n}"),
-    };
-    path.with_file_name(name)
 }

@@ -99,7 +99,7 @@ pub fn measure(world: &World, timeout: Duration, repeat: usize) -> Result<SimRow
             plan: &plan,
             execution: &execution,
             verdict: &verdict,
-            stats: Some(&stats),
+            stats: Some(&smcplan::report::solver_summary(&stats)),
         };
         let t0 = Instant::now();
         write_run(&run, Some(&log_path), None).map_err(|e| e.to_string())?;
