@@ -7,7 +7,7 @@
 //! region labels computed from the positions and the region polygons. A plan
 //! that fails it is a bug in the planner, never an output.
 
-use crate::ltl::{holds_on_lasso, AreaRef, Atom};
+use crate::ltl::{holds_on_lasso, Atom};
 use crate::world::{LoopEnd, World};
 use serde::{Deserialize, Serialize};
 
@@ -208,28 +208,7 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
 
 /// ψ by direct semantics on the plan's lasso, labelled from the positions.
 pub fn formula_holds(world: &World, plan: &Plan) -> bool {
-    let labels: Vec<Vec<Vec<usize>>> = plan
-        .robots
-        .iter()
-        .map(|rp| rp.positions.iter().map(|&p| world.labels_at(p)).collect())
-        .collect();
-    let inside = |i: usize, t: usize, area: AreaRef| match area {
-        AreaRef::Region(r) => labels[i][t].contains(&r),
-        AreaRef::Obstacle(o) => world.obstacles[o]
-            .polygon
-            .interior_contains(plan.robots[i].positions[t], 0.0),
-    };
-    let mut atom = |t: usize, a: &Atom| match a {
-        Atom::In { robot, area } => inside(*robot, t, *area),
-        Atom::Count {
-            robots,
-            area,
-            cmp,
-            bound,
-        } => cmp.holds(
-            robots.iter().filter(|&&i| inside(i, t, *area)).count(),
-            *bound,
-        ),
-    };
+    let mut atom =
+        |t: usize, a: &Atom| a.holds(|i, area| world.in_area(area, plan.robots[i].positions[t]));
     holds_on_lasso(&world.formula, plan.horizon + 1, plan.loop_start, &mut atom)
 }

@@ -10,7 +10,7 @@
 //! moment that explains them (when a `G φ` first broke, that an `F φ` never
 //! happened, that a `G F φ` does not recur in the loop).
 
-use crate::ltl::{holds_on_lasso, AreaRef, Atom, Formula, Vocabulary};
+use crate::ltl::{holds_on_lasso, Atom, Formula, Vocabulary};
 use crate::sim::{Execution, Extreme, RobotFacts, Violated, Violation};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
@@ -148,8 +148,6 @@ struct ExecutedWord<'w> {
     world: &'w World,
     /// Executed positions per robot per sample.
     positions: Vec<Vec<[f64; 2]>>,
-    /// Region indices containing each robot at each sample.
-    labels: Vec<Vec<Vec<usize>>>,
     len: usize,
     loop_start: Option<usize>,
     dt: f64,
@@ -161,14 +159,9 @@ impl<'w> ExecutedWord<'w> {
         let positions: Vec<Vec<[f64; 2]>> = (0..world.robots.len())
             .map(|i| (0..len).map(|s| execution.sample_position(i, s)).collect())
             .collect();
-        let labels = positions
-            .iter()
-            .map(|ps| ps.iter().map(|&p| world.labels_at(p)).collect())
-            .collect();
         ExecutedWord {
             world,
             positions,
-            labels,
             len,
             loop_start: execution.schedule.loop_position,
             dt: execution.dt,
@@ -176,21 +169,7 @@ impl<'w> ExecutedWord<'w> {
     }
 
     fn atom(&self, t: usize, a: &Atom) -> bool {
-        let inside = |i: usize, area: AreaRef| match area {
-            AreaRef::Region(r) => self.labels[i][t].contains(&r),
-            AreaRef::Obstacle(o) => self.world.obstacles[o]
-                .polygon
-                .interior_contains(self.positions[i][t], 0.0),
-        };
-        match a {
-            Atom::In { robot, area } => inside(*robot, *area),
-            Atom::Count {
-                robots,
-                area,
-                cmp,
-                bound,
-            } => cmp.holds(robots.iter().filter(|&&i| inside(i, *area)).count(), *bound),
-        }
+        a.holds(|i, area| self.world.in_area(area, self.positions[i][t]))
     }
 
     /// Whether `f` holds at position `t` of the lasso: on the suffix from
@@ -436,20 +415,7 @@ fn metres(v: f64) -> String {
 
 /// One violation in words: robot, what, when, how bad.
 fn describe(v: &Violation, dt: f64) -> String {
-    let what = match &v.what {
-        Violated::Obstacle { obstacle } => format!("contact with obstacle {obstacle}"),
-        Violated::Workspace => "contact with the workspace boundary".into(),
-        Violated::Separation { other } => {
-            format!("closer than ε = {} to {other} (∞-norm)", v.limit)
-        }
-        Violated::Overlap { other } => format!("footprint touches {other}'s"),
-        Violated::StateBound { component } => {
-            format!("state x[{component}] beyond the bound x̄ = {}", v.limit)
-        }
-        Violated::InputBound { component } => {
-            format!("input u[{component}] beyond the bound ū = {}", v.limit)
-        }
-    };
+    let what = v.what_in_words();
     let when = if v.start == v.end {
         format!("at t = {:.3} s", v.start)
     } else {

@@ -48,20 +48,7 @@ pub fn violation_level(v: &Violation) -> Level {
 
 /// One violation in words, for the Log panel.
 fn violation_text(v: &Violation) -> String {
-    let what = match &v.what {
-        Violated::Obstacle { obstacle } => format!("contact with obstacle {obstacle}"),
-        Violated::Workspace => "contact with the workspace boundary".into(),
-        Violated::Separation { other } => {
-            format!("closer than ε = {} to {other} (∞-norm)", v.limit)
-        }
-        Violated::Overlap { other } => format!("footprint touches {other}'s"),
-        Violated::StateBound { component } => {
-            format!("state x[{component}] beyond the bound x̄ = {}", v.limit)
-        }
-        Violated::InputBound { component } => {
-            format!("input u[{component}] beyond the bound ū = {}", v.limit)
-        }
-    };
+    let what = v.what_in_words();
     let between = if v.between_samples {
         format!(
             ", between samples {} and {}",

@@ -20,7 +20,7 @@
 use super::writer::{ChannelId, ChannelSpec, Sink};
 use super::LogError;
 use super::{log_time, Recorder, Run};
-use crate::ltl::{AreaRef, Atom, Formula, Vocabulary};
+use crate::ltl::{Atom, Formula, Vocabulary};
 use crate::sim::checks::{clearance, walls};
 use crate::world::World;
 use parry2d_f64::math::{Pose, Vector};
@@ -186,21 +186,7 @@ fn now(f: &Formula, atom: &dyn Fn(&Atom) -> bool) -> Option<bool> {
 
 /// Whether atom `a` holds with the robots at `positions`.
 fn atom_holds(world: &World, positions: &[[f64; 2]], a: &Atom) -> bool {
-    let inside = |i: usize, area: AreaRef| match area {
-        AreaRef::Region(r) => world.regions[r].polygon.contains(positions[i], 1e-9),
-        AreaRef::Obstacle(o) => world.obstacles[o]
-            .polygon
-            .interior_contains(positions[i], 0.0),
-    };
-    match a {
-        Atom::In { robot, area } => inside(*robot, *area),
-        Atom::Count {
-            robots,
-            area,
-            cmp,
-            bound,
-        } => cmp.holds(robots.iter().filter(|&&i| inside(i, *area)).count(), *bound),
-    }
+    a.holds(|i, area| world.in_area(area, positions[i]))
 }
 
 /// Writes the plot channels.

@@ -77,6 +77,24 @@ pub enum Atom {
     },
 }
 
+impl Atom {
+    /// Whether the atom holds, given which robots are in which area at the
+    /// step in question: the one place where `in` and `count` are given
+    /// their meaning, for every caller (the re-check, the verdict, the log's
+    /// plots, the relaxation).
+    pub fn holds(&self, inside: impl Fn(usize, AreaRef) -> bool) -> bool {
+        match self {
+            Atom::In { robot, area } => inside(*robot, *area),
+            Atom::Count {
+                robots,
+                area,
+                cmp,
+                bound,
+            } => cmp.holds(robots.iter().filter(|&&i| inside(i, *area)).count(), *bound),
+        }
+    }
+}
+
 /// An LTL formula. Derived operators (`->`, `<->`, `F`, `G`) are expanded by
 /// the parser into this core: F φ = true U φ, G φ = false R φ.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]

@@ -127,18 +127,9 @@ fn hull_for(world: &World, cells: &[usize], t: usize) -> Option<usize> {
 /// The atom's truth with the robot in `cell`, or, where relaxed to a
 /// hull, anywhere in it: known where all its members agree.
 fn atom_value(world: &World, cell: usize, relaxed: Option<usize>, atom: &Atom) -> Option<bool> {
-    let value = |c: usize| match atom {
-        Atom::In { area, .. } => in_area(world, c, *area),
-        Atom::Count {
-            robots,
-            area,
-            cmp,
-            bound,
-        } => cmp.holds(
-            usize::from(robots.contains(&0) && in_area(world, c, *area)),
-            *bound,
-        ),
-    };
+    // A lone robot: it is robot 0, and the atom's area is judged by the
+    // cell's labels.
+    let value = |c: usize| atom.holds(|i, area| i == 0 && in_area(world, c, area));
     let Some(hull) = relaxed.map(|h| &world.hulls[h]) else {
         return Some(value(cell));
     };

@@ -89,6 +89,28 @@ pub struct Violation {
     pub physical_contact: bool,
 }
 
+impl Violation {
+    /// What was violated, in words ("contact with obstacle o1", "closer than
+    /// ε = 0.2 to r2 (∞-norm)"): the one text the verdict and the log's
+    /// messages both use.
+    pub fn what_in_words(&self) -> String {
+        match &self.what {
+            Violated::Obstacle { obstacle } => format!("contact with obstacle {obstacle}"),
+            Violated::Workspace => "contact with the workspace boundary".into(),
+            Violated::Separation { other } => {
+                format!("closer than ε = {} to {other} (∞-norm)", self.limit)
+            }
+            Violated::Overlap { other } => format!("footprint touches {other}'s"),
+            Violated::StateBound { component } => {
+                format!("state x[{component}] beyond the bound x̄ = {}", self.limit)
+            }
+            Violated::InputBound { component } => {
+                format!("input u[{component}] beyond the bound ū = {}", self.limit)
+            }
+        }
+    }
+}
+
 /// An extreme value of a checked quantity and where it happened.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Extreme {

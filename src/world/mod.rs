@@ -313,6 +313,17 @@ impl World {
             .filter(move |&k| self.regions[k].polygon.contains(p, REGION_TOLERANCE))
     }
 
+    /// Whether a robot at `p` is `in` the area, by the one rule every
+    /// position-based judgement uses: a region is closed (its boundary, within
+    /// [`REGION_TOLERANCE`], counts as inside; the same test as
+    /// [`World::labels_at`]), an obstacle is open (only its interior counts).
+    pub fn in_area(&self, area: crate::ltl::AreaRef, p: [f64; 2]) -> bool {
+        match area {
+            crate::ltl::AreaRef::Region(r) => self.regions[r].polygon.contains(p, REGION_TOLERANCE),
+            crate::ltl::AreaRef::Obstacle(o) => self.obstacles[o].polygon.interior_contains(p, 0.0),
+        }
+    }
+
     /// The first obstacle whose interior contains `p` (by more than 1e-9).
     pub fn in_obstacle(&self, p: [f64; 2]) -> Option<usize> {
         (0..self.obstacles.len()).find(|&k| self.obstacles[k].polygon.interior_contains(p, 1e-9))
