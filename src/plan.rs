@@ -8,7 +8,7 @@
 //! that fails it is a bug in the planner, never an output.
 
 use crate::ltl::{holds_on_lasso, Atom};
-use crate::world::{LoopEnd, World};
+use crate::world::{LoopEnd, Robot, World};
 use serde::{Deserialize, Serialize};
 
 /// One robot's part of a plan.
@@ -71,113 +71,7 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
         None => problems.push("the plan is not a lasso: it has no loop, so the robots' behaviour after its end is undefined".into()),
     }
     for (i, (robot, rp)) in world.robots.iter().zip(&plan.robots).enumerate() {
-        let name = &robot.name;
-        if rp.name != *name {
-            problems.push(format!(
-                "robot {i} is named {} in the plan, {name} in the world",
-                rp.name
-            ));
-        }
-        let (n, m) = (robot.state_dim(), robot.input_dim());
-        if rp.states.len() != l + 1
-            || rp.inputs.len() != l
-            || rp.cells.len() != l + 1
-            || rp.positions.len() != l + 1
-            || rp.states.iter().any(|x| x.len() != n)
-            || rp.inputs.iter().any(|u| u.len() != m)
-        {
-            problems.push(format!(
-                "{name}: the plan's arrays do not have the sizes of horizon {l}"
-            ));
-            continue;
-        }
-        let dist0 = (0..n)
-            .map(|k| (rp.states[0][k] - robot.x0[k]).abs())
-            .fold(0.0, f64::max);
-        if dist0 > TOLERANCE {
-            problems.push(format!(
-                "{name}: x_0 differs from the start state by {dist0:.2e}"
-            ));
-        }
-        for t in 0..l {
-            for k in 0..n {
-                let mut next = 0.0;
-                for c in 0..n {
-                    next += robot.a[(k, c)] * rp.states[t][c];
-                }
-                for c in 0..m {
-                    next += robot.b[(k, c)] * rp.inputs[t][c];
-                }
-                let residual = (next - rp.states[t + 1][k]).abs();
-                if residual > TOLERANCE {
-                    problems.push(format!(
-                        "{name}: dynamics residual {residual:.2e} at step {} (state {k})",
-                        t + 1
-                    ));
-                }
-            }
-            for (c, u) in rp.inputs[t].iter().enumerate() {
-                if u.abs() > robot.u_max + TOLERANCE {
-                    problems.push(format!(
-                        "{name}: |u[{c}]| = {:.4} > u_max at step {t}",
-                        u.abs()
-                    ));
-                }
-            }
-        }
-        for (t, x) in rp.states.iter().enumerate() {
-            for (k, v) in x.iter().enumerate() {
-                if !robot.position_index.contains(&k) && v.abs() > robot.x_max + TOLERANCE {
-                    problems.push(format!(
-                        "{name}: |x[{k}]| = {:.4} > x_max at step {t}",
-                        v.abs()
-                    ));
-                }
-            }
-            let p = robot.position(x);
-            let listed = rp.positions[t];
-            if (p[0] - listed[0]).abs() > TOLERANCE || (p[1] - listed[1]).abs() > TOLERANCE {
-                problems.push(format!(
-                    "{name}: listed position differs from the state at step {t}"
-                ));
-            }
-            let Some(cell) = world.cells.get(rp.cells[t]) else {
-                problems.push(format!("{name}: unknown cell {} at step {t}", rp.cells[t]));
-                continue;
-            };
-            if !cell.polygon.contains(p, TOLERANCE) {
-                problems.push(format!(
-                    "{name}: position ({:.3}, {:.3}) at step {t} is outside its cell {}",
-                    p[0], p[1], cell.id
-                ));
-            }
-            if let Some(o) = world.in_obstacle(p) {
-                problems.push(format!(
-                    "{name}: position at step {t} is inside obstacle {}",
-                    world.obstacles[o].name
-                ));
-            }
-            if t > 0
-                && !world.cells[rp.cells[t - 1]]
-                    .neighbours
-                    .contains(&rp.cells[t])
-            {
-                problems.push(format!(
-                    "{name}: cells at steps {} and {t} are not adjacent",
-                    t - 1
-                ));
-            }
-        }
-        if let Some(k) = plan.loop_start.filter(|&k| k >= 1 && k <= l) {
-            let gap = (0..n)
-                .map(|c| (rp.states[l][c] - rp.states[k - 1][c]).abs())
-                .fold(0.0, f64::max);
-            if gap > TOLERANCE {
-                problems.push(format!(
-                    "{name}: the loop does not close: |x_L − x_(k−1)| = {gap:.2e}"
-                ));
-            }
-        }
+        verify_robot(world, plan, i, robot, rp, &mut problems);
     }
     if !problems.is_empty() {
         return Err(problems);
@@ -203,6 +97,126 @@ pub fn verify(world: &World, plan: &Plan) -> Result<(), Vec<String>> {
         Ok(())
     } else {
         Err(problems)
+    }
+}
+
+/// One robot's part of [`verify`]: names and sizes, the start state, the
+/// dynamics, the bounds, the cells and the loop closure.
+fn verify_robot(
+    world: &World,
+    plan: &Plan,
+    i: usize,
+    robot: &Robot,
+    rp: &RobotPlan,
+    problems: &mut Vec<String>,
+) {
+    let l = plan.horizon;
+    let name = &robot.name;
+    if rp.name != *name {
+        problems.push(format!(
+            "robot {i} is named {} in the plan, {name} in the world",
+            rp.name
+        ));
+    }
+    let (n, m) = (robot.state_dim(), robot.input_dim());
+    if rp.states.len() != l + 1
+        || rp.inputs.len() != l
+        || rp.cells.len() != l + 1
+        || rp.positions.len() != l + 1
+        || rp.states.iter().any(|x| x.len() != n)
+        || rp.inputs.iter().any(|u| u.len() != m)
+    {
+        problems.push(format!(
+            "{name}: the plan's arrays do not have the sizes of horizon {l}"
+        ));
+        return;
+    }
+    let dist0 = (0..n)
+        .map(|k| (rp.states[0][k] - robot.x0[k]).abs())
+        .fold(0.0, f64::max);
+    if dist0 > TOLERANCE {
+        problems.push(format!(
+            "{name}: x_0 differs from the start state by {dist0:.2e}"
+        ));
+    }
+    for t in 0..l {
+        for k in 0..n {
+            let mut next = 0.0;
+            for c in 0..n {
+                next += robot.a[(k, c)] * rp.states[t][c];
+            }
+            for c in 0..m {
+                next += robot.b[(k, c)] * rp.inputs[t][c];
+            }
+            let residual = (next - rp.states[t + 1][k]).abs();
+            if residual > TOLERANCE {
+                problems.push(format!(
+                    "{name}: dynamics residual {residual:.2e} at step {} (state {k})",
+                    t + 1
+                ));
+            }
+        }
+        for (c, u) in rp.inputs[t].iter().enumerate() {
+            if u.abs() > robot.u_max + TOLERANCE {
+                problems.push(format!(
+                    "{name}: |u[{c}]| = {:.4} > u_max at step {t}",
+                    u.abs()
+                ));
+            }
+        }
+    }
+    for (t, x) in rp.states.iter().enumerate() {
+        for (k, v) in x.iter().enumerate() {
+            if !robot.position_index.contains(&k) && v.abs() > robot.x_max + TOLERANCE {
+                problems.push(format!(
+                    "{name}: |x[{k}]| = {:.4} > x_max at step {t}",
+                    v.abs()
+                ));
+            }
+        }
+        let p = robot.position(x);
+        let listed = rp.positions[t];
+        if (p[0] - listed[0]).abs() > TOLERANCE || (p[1] - listed[1]).abs() > TOLERANCE {
+            problems.push(format!(
+                "{name}: listed position differs from the state at step {t}"
+            ));
+        }
+        let Some(cell) = world.cells.get(rp.cells[t]) else {
+            problems.push(format!("{name}: unknown cell {} at step {t}", rp.cells[t]));
+            continue;
+        };
+        if !cell.polygon.contains(p, TOLERANCE) {
+            problems.push(format!(
+                "{name}: position ({:.3}, {:.3}) at step {t} is outside its cell {}",
+                p[0], p[1], cell.id
+            ));
+        }
+        if let Some(o) = world.in_obstacle(p) {
+            problems.push(format!(
+                "{name}: position at step {t} is inside obstacle {}",
+                world.obstacles[o].name
+            ));
+        }
+        if t > 0
+            && !world.cells[rp.cells[t - 1]]
+                .neighbours
+                .contains(&rp.cells[t])
+        {
+            problems.push(format!(
+                "{name}: cells at steps {} and {t} are not adjacent",
+                t - 1
+            ));
+        }
+    }
+    if let Some(k) = plan.loop_start.filter(|&k| k >= 1 && k <= l) {
+        let gap = (0..n)
+            .map(|c| (rp.states[l][c] - rp.states[k - 1][c]).abs())
+            .fold(0.0, f64::max);
+        if gap > TOLERANCE {
+            problems.push(format!(
+                "{name}: the loop does not close: |x_L − x_(k−1)| = {gap:.2e}"
+            ));
+        }
     }
 }
 

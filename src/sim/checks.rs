@@ -171,6 +171,10 @@ pub struct SafetyReport {
     pub frames: usize,
 }
 
+/// A fault seen at one frame: what, its value, the limit, whether lower is
+/// worse, and whether the bodies touched.
+type Fault = (Key, f64, f64, bool, bool);
+
 /// Which fault an open episode is about, for merging consecutive steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Key {
@@ -321,7 +325,6 @@ impl<'w> Monitor<'w> {
         };
         let at_sample = f.is_multiple_of(self.steps_per_sample);
         let sample = f / self.steps_per_sample;
-        // (fault, value, limit, lower is worse, physical contact)
         let mut faults = std::mem::take(&mut self.faults);
         faults.clear();
         self.poses.clear();
@@ -337,118 +340,142 @@ impl<'w> Monitor<'w> {
                 .zip(&self.poses)
                 .map(|(shape, pose)| shape.compute_aabb(pose)),
         );
-        let poses = &self.poses;
         for (i, fr) in frames.iter().enumerate() {
-            let robot = &self.world.robots[i];
-            let p = [fr.state[0], fr.state[1]];
-            let body = self.bodies[i];
-            // Obstacles. The exact clearance matters only where it could be a
-            // fault (≤ 0) or a new smallest clearance; the boxes' distance
-            // rules the others out.
-            for (o, shape) in self.obstacles.iter().enumerate() {
-                let name = &self.world.obstacles[o].name;
-                let smallest = self.min_obstacle[i].map_or(f64::INFINITY, |(value, _, _)| value);
-                let bound = box_distance(&body, &self.obstacle_boxes[o]);
-                if bound > 0.0 && bound >= smallest && !fr.contacts.iter().any(|n| n == name) {
-                    continue;
-                }
-                let c = clearance(&poses[i], &*self.footprints[i], &Pose::IDENTITY, &**shape);
-                if c < smallest || self.min_obstacle[i].is_none() {
-                    self.min_obstacle[i] = Some((c, t, o));
-                }
-                let touched = fr.contacts.iter().any(|n| n == name);
-                if c <= 0.0 || touched {
-                    faults.push((Key::Obstacle(i, o), c, 0.0, true, touched));
-                }
+            self.observe_robot(i, fr, t, at_sample, sample, &mut faults);
+        }
+        self.observe_pairs(frames, t, &mut faults);
+        self.merge_faults(&faults, t, sample, at_sample);
+        self.faults = faults;
+    }
+
+    /// One robot's checks at this frame: obstacles, the workspace boundary,
+    /// the bounds, tracking, loop closure and labels.
+    fn observe_robot(
+        &mut self,
+        i: usize,
+        fr: &Frame,
+        t: f64,
+        at_sample: bool,
+        sample: usize,
+        faults: &mut Vec<Fault>,
+    ) {
+        let robot = &self.world.robots[i];
+        let p = [fr.state[0], fr.state[1]];
+        let body = self.bodies[i];
+        // Obstacles. The exact clearance matters only where it could be a
+        // fault (≤ 0) or a new smallest clearance; the boxes' distance
+        // rules the others out.
+        for (o, shape) in self.obstacles.iter().enumerate() {
+            let name = &self.world.obstacles[o].name;
+            let smallest = self.min_obstacle[i].map_or(f64::INFINITY, |(value, _, _)| value);
+            let bound = box_distance(&body, &self.obstacle_boxes[o]);
+            if bound > 0.0 && bound >= smallest && !fr.contacts.iter().any(|n| n == name) {
+                continue;
             }
-            // Workspace boundary, pruned as the obstacles are.
-            let touched = fr.contacts.iter().any(|n| n == WORKSPACE);
-            let smallest = self.facts[i].min_workspace_clearance.value;
-            let c = self
-                .walls
-                .iter()
-                .zip(&self.wall_boxes)
-                .filter(|(_, b)| {
-                    touched || {
-                        let bound = box_distance(&body, b);
-                        bound <= 0.0 || bound < smallest
-                    }
-                })
-                .map(|((pose, wall), _)| clearance(&poses[i], &*self.footprints[i], pose, &**wall))
-                .fold(f64::INFINITY, f64::min);
-            if c < self.facts[i].min_workspace_clearance.value {
-                self.facts[i].min_workspace_clearance.value = c;
-                self.facts[i].min_workspace_clearance.time = t;
-            }
-            if c <= 0.0 || touched {
-                faults.push((Key::Workspace(i), c, 0.0, true, touched));
-            }
-            // Bounds: every non-position state component, every input component.
-            for (k, v) in fr.state.iter().enumerate() {
-                if !robot.position_index.contains(&k) && v.abs() > robot.x_max + TOLERANCE {
-                    faults.push((Key::State(i, k), v.abs(), robot.x_max, false, false));
-                }
-            }
-            for (k, v) in fr.input.iter().enumerate() {
-                if v.abs() > robot.u_max + TOLERANCE {
-                    faults.push((Key::Input(i, k), v.abs(), robot.u_max, false, false));
-                }
-            }
-            // Tracking.
-            let e = f64::max(
-                (p[0] - fr.reference[0]).abs(),
-                (p[1] - fr.reference[1]).abs(),
+            let c = clearance(
+                &self.poses[i],
+                &*self.footprints[i],
+                &Pose::IDENTITY,
+                &**shape,
             );
-            let fact = &mut self.facts[i];
-            if e > fact.max_tracking_error.value {
-                fact.max_tracking_error.value = e;
-                fact.max_tracking_error.time = t;
+            if c < smallest || self.min_obstacle[i].is_none() {
+                self.min_obstacle[i] = Some((c, t, o));
             }
-            if at_sample && e > fact.max_sample_tracking_error {
-                fact.max_sample_tracking_error = e;
-            }
-            // Loop closure: the state at the loop's entry against the end of each pass.
-            if at_sample {
-                if self.loop_entry == Some(sample) {
-                    self.entry_states[i] = Some(fr.state.clone());
-                }
-                if self.pass_ends.contains(&sample) {
-                    if let Some(entry) = &self.entry_states[i] {
-                        let gap = entry
-                            .iter()
-                            .zip(&fr.state)
-                            .map(|(a, b)| (a - b).abs())
-                            .fold(0.0, f64::max);
-                        let old = fact.loop_closure_error.unwrap_or(0.0);
-                        fact.loop_closure_error = Some(old.max(gap));
-                    }
-                }
-            }
-            // Labels: compared in place, copied only when they change.
-            let unchanged = self.labels[i].as_ref().is_some_and(|old| {
-                // The same test as `World::regions_at`, with the boxes kept.
-                let regions = &self.world.regions;
-                let here = (0..regions.len()).filter(|&k| {
-                    regions[k]
-                        .polygon
-                        .contains_within(p, REGION_TOLERANCE, self.region_boxes[k])
-                });
-                old.iter().copied().eq(here)
-            });
-            if !unchanged {
-                let labels = self.world.labels_at(p);
-                self.label_changes.push(LabelChange {
-                    robot: robot.name.clone(),
-                    time: t,
-                    labels: labels
-                        .iter()
-                        .map(|&r| self.world.regions[r].name.clone())
-                        .collect(),
-                });
-                self.labels[i] = Some(labels);
+            let touched = fr.contacts.iter().any(|n| n == name);
+            if c <= 0.0 || touched {
+                faults.push((Key::Obstacle(i, o), c, 0.0, true, touched));
             }
         }
-        // Pairs.
+        // Workspace boundary, pruned as the obstacles are.
+        let touched = fr.contacts.iter().any(|n| n == WORKSPACE);
+        let smallest = self.facts[i].min_workspace_clearance.value;
+        let c = self
+            .walls
+            .iter()
+            .zip(&self.wall_boxes)
+            .filter(|(_, b)| {
+                touched || {
+                    let bound = box_distance(&body, b);
+                    bound <= 0.0 || bound < smallest
+                }
+            })
+            .map(|((pose, wall), _)| clearance(&self.poses[i], &*self.footprints[i], pose, &**wall))
+            .fold(f64::INFINITY, f64::min);
+        if c < self.facts[i].min_workspace_clearance.value {
+            self.facts[i].min_workspace_clearance.value = c;
+            self.facts[i].min_workspace_clearance.time = t;
+        }
+        if c <= 0.0 || touched {
+            faults.push((Key::Workspace(i), c, 0.0, true, touched));
+        }
+        // Bounds: every non-position state component, every input component.
+        for (k, v) in fr.state.iter().enumerate() {
+            if !robot.position_index.contains(&k) && v.abs() > robot.x_max + TOLERANCE {
+                faults.push((Key::State(i, k), v.abs(), robot.x_max, false, false));
+            }
+        }
+        for (k, v) in fr.input.iter().enumerate() {
+            if v.abs() > robot.u_max + TOLERANCE {
+                faults.push((Key::Input(i, k), v.abs(), robot.u_max, false, false));
+            }
+        }
+        // Tracking.
+        let e = f64::max(
+            (p[0] - fr.reference[0]).abs(),
+            (p[1] - fr.reference[1]).abs(),
+        );
+        let fact = &mut self.facts[i];
+        if e > fact.max_tracking_error.value {
+            fact.max_tracking_error.value = e;
+            fact.max_tracking_error.time = t;
+        }
+        if at_sample && e > fact.max_sample_tracking_error {
+            fact.max_sample_tracking_error = e;
+        }
+        // Loop closure: the state at the loop's entry against the end of each pass.
+        if at_sample {
+            if self.loop_entry == Some(sample) {
+                self.entry_states[i] = Some(fr.state.clone());
+            }
+            if self.pass_ends.contains(&sample) {
+                if let Some(entry) = &self.entry_states[i] {
+                    let gap = entry
+                        .iter()
+                        .zip(&fr.state)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max);
+                    let old = fact.loop_closure_error.unwrap_or(0.0);
+                    fact.loop_closure_error = Some(old.max(gap));
+                }
+            }
+        }
+        // Labels: compared in place, copied only when they change.
+        let unchanged = self.labels[i].as_ref().is_some_and(|old| {
+            // The same test as `World::regions_at`, with the boxes kept.
+            let regions = &self.world.regions;
+            let here = (0..regions.len()).filter(|&k| {
+                regions[k]
+                    .polygon
+                    .contains_within(p, REGION_TOLERANCE, self.region_boxes[k])
+            });
+            old.iter().copied().eq(here)
+        });
+        if !unchanged {
+            let labels = self.world.labels_at(p);
+            self.label_changes.push(LabelChange {
+                robot: robot.name.clone(),
+                time: t,
+                labels: labels
+                    .iter()
+                    .map(|&r| self.world.regions[r].name.clone())
+                    .collect(),
+            });
+            self.labels[i] = Some(labels);
+        }
+    }
+
+    /// Every pair's separation and footprint overlap at this frame.
+    fn observe_pairs(&mut self, frames: &[&Frame], t: f64, faults: &mut Vec<Fault>) {
         for a in 0..frames.len() {
             for b in a + 1..frames.len() {
                 let (pa, pb) = (&frames[a].state, &frames[b].state);
@@ -467,9 +494,9 @@ impl<'w> Monitor<'w> {
                     continue;
                 }
                 let c = clearance(
-                    &poses[a],
+                    &self.poses[a],
                     &*self.footprints[a],
-                    &poses[b],
+                    &self.poses[b],
                     &*self.footprints[b],
                 );
                 if c <= 0.0 || touched {
@@ -477,9 +504,13 @@ impl<'w> Monitor<'w> {
                 }
             }
         }
-        // Merge into episodes.
+    }
+
+    /// This frame's faults merged into episodes: a fault seen again extends
+    /// its open episode; an open episode not seen this frame is closed.
+    fn merge_faults(&mut self, faults: &[Fault], t: f64, sample: usize, at_sample: bool) {
         let mut still_open: Vec<Key> = vec![];
-        for &(key, value, limit, lower_is_worse, touched) in &faults {
+        for &(key, value, limit, lower_is_worse, touched) in faults {
             still_open.push(key);
             let ep = self.open.entry(key).or_insert(Episode {
                 start: t,
@@ -518,7 +549,6 @@ impl<'w> Monitor<'w> {
                 self.closed.push((key, ep));
             }
         }
-        self.faults = faults;
     }
 
     /// Closes the open faults and returns the report.
