@@ -23,6 +23,7 @@ use crate::plan::Plan;
 use crate::sim::Execution;
 use crate::verdict::Verdict;
 use crate::world::World;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -550,6 +551,61 @@ fn paint_header<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The world on a chart: regions (translucent, under the obstacles), the
+/// cells when asked for, obstacles and the workspace boundary.
+fn draw_world<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    world: &World,
+    options: &RenderOptions,
+) -> DrawResult<DB> {
+    let points = |p: &crate::world::Polygon| -> Vec<(f64, f64)> {
+        p.vertices.iter().map(|v| (v[0], v[1])).collect()
+    };
+    let closed = |p: &crate::world::Polygon| -> Vec<(f64, f64)> {
+        let mut v = points(p);
+        if let Some(&first) = v.first() {
+            v.push(first);
+        }
+        v
+    };
+    // Regions first (obstacles may cover parts of them), translucent.
+    for (k, region) in world.regions.iter().enumerate() {
+        let colour = rgb(region_colour(k));
+        chart.draw_series(std::iter::once(Polygon::new(
+            points(&region.polygon),
+            colour.mix(0.35).filled(),
+        )))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            closed(&region.polygon),
+            colour.stroke_width(1),
+        )))?;
+    }
+    if options.cells {
+        for cell in &world.cells {
+            chart.draw_series(std::iter::once(PathElement::new(
+                closed(&cell.polygon),
+                CELL_EDGE.stroke_width(1),
+            )))?;
+        }
+    }
+    for obstacle in &world.obstacles {
+        chart.draw_series(std::iter::once(Polygon::new(
+            points(&obstacle.polygon),
+            OBSTACLE.filled(),
+        )))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            closed(&obstacle.polygon),
+            OBSTACLE_EDGE.stroke_width(1),
+        )))?;
+    }
+    let [x0, x1, y0, y1] = world.workspace;
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
+        BLACK.stroke_width(2),
+    )))?;
+    Ok(())
+}
+
 /// One chart: the world, and the trajectories of `robots`.
 fn paint_panel<DB: DrawingBackend>(
     panel: &DrawingArea<DB, Shift>,
@@ -596,51 +652,7 @@ fn paint_panel<DB: DrawingBackend>(
         .y_label_formatter(&|v| format!("{v}"))
         .draw()?;
 
-    let points = |p: &crate::world::Polygon| -> Vec<(f64, f64)> {
-        p.vertices.iter().map(|v| (v[0], v[1])).collect()
-    };
-    let closed = |p: &crate::world::Polygon| -> Vec<(f64, f64)> {
-        let mut v = points(p);
-        if let Some(&first) = v.first() {
-            v.push(first);
-        }
-        v
-    };
-    // Regions first (obstacles may cover parts of them), translucent.
-    for (k, region) in world.regions.iter().enumerate() {
-        let colour = rgb(region_colour(k));
-        chart.draw_series(std::iter::once(Polygon::new(
-            points(&region.polygon),
-            colour.mix(0.35).filled(),
-        )))?;
-        chart.draw_series(std::iter::once(PathElement::new(
-            closed(&region.polygon),
-            colour.stroke_width(1),
-        )))?;
-    }
-    if options.cells {
-        for cell in &world.cells {
-            chart.draw_series(std::iter::once(PathElement::new(
-                closed(&cell.polygon),
-                CELL_EDGE.stroke_width(1),
-            )))?;
-        }
-    }
-    for obstacle in &world.obstacles {
-        chart.draw_series(std::iter::once(Polygon::new(
-            points(&obstacle.polygon),
-            OBSTACLE.filled(),
-        )))?;
-        chart.draw_series(std::iter::once(PathElement::new(
-            closed(&obstacle.polygon),
-            OBSTACLE_EDGE.stroke_width(1),
-        )))?;
-    }
-    let [x0, x1, y0, y1] = world.workspace;
-    chart.draw_series(std::iter::once(PathElement::new(
-        vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
-        BLACK.stroke_width(2),
-    )))?;
+    draw_world(&mut chart, world, options)?;
     // Executed: one line per robot; all lines before any planned dots, so
     // that no robot's line hides another's plan.
     for &i in robots {
