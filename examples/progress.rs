@@ -5,8 +5,7 @@
 //! With `--loop-families`, also the certificates that name a loop start,
 //! per horizon, and how many route timings they come from: the same
 //! guards once the loop start and the latest other guard (most often the
-//! step the goal is entered) are left out. README "Tried in the
-//! twenty-fifth session" counts them on Table I k = 8.
+//! step the goal is entered) are left out.
 //!
 //! `cargo run --release --example progress -- worlds/cross-2.toml [DWELL [TIMEOUT_S]] [--no-relax] [--loop-families]`
 use smcplan::search::convex::Guard;

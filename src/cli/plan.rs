@@ -13,7 +13,7 @@ use std::time::Duration;
 /// Options of `smcplan plan`.
 #[derive(clap::Args)]
 pub struct PlanArgs {
-    /// The world file (TOML; see the README for the format).
+    /// The world file (TOML; the format is in docs/world-format.md).
     pub world: PathBuf,
     /// Print the answer as one JSON object instead of a human summary.
     #[arg(long)]

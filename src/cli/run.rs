@@ -13,7 +13,7 @@ use std::sync::Arc;
 /// Arguments of `smcplan run`.
 #[derive(clap::Args)]
 pub struct RunArgs {
-    /// The world file (TOML; see the README for the format).
+    /// The world file (TOML; the format is in docs/world-format.md).
     world: PathBuf,
     /// Execute this plan (the JSON of `smcplan plan --json`/`--out`, or a bare
     /// plan) instead of planning; it must belong to the world and pass the

@@ -16,11 +16,11 @@
 //! needed. When it does not, one program is lost (and the variant is not
 //! tested again), and the search goes on as before. The answer cannot
 //! change: every certificate learnt is confirmed infeasible by its own
-//! program, as a searched one is; the search's path does change. What it
-//! buys is measured in the README, "Certificates by analogy": about 40 %
-//! fewer programs on Table I at dwell 1; and "Loop starts by analogy",
-//! where loop closures move too, and teams use it for one robot's
-//! lasso's ends.
+//! program, as a searched one is; the search's path does change. It pays
+//! because a lone robot's certificates come in families that differ by a
+//! shift or a loop start, so one confirmed copy often saves a whole
+//! certificate search; loop closures move too, and teams use it for one
+//! robot's lasso's ends.
 
 use crate::search::convex::Guard;
 use std::collections::{HashMap, HashSet, VecDeque};
@@ -165,13 +165,10 @@ fn variant_within(
 /// Whether two guards are the same constraint at possibly different steps;
 /// two loop closures of one horizon are, whatever their loop starts. A
 /// failed lasso's end is often proposed again with another loop start:
-/// in a trace of Table I k = 8 at dwell 1, the 1281 certificates of
-/// horizon 46 had 452 distinct guard sets besides their loop closures.
-/// Moving the loop start here, only where a proposal meets it, replaced
-/// learning up to eight longer loops with each failed lasso's end of a
-/// lone robot (one program each, most never proposed): Table I at dwell
-/// 1, k = 2..8, 19842 → 14381 programs (see "Loop starts by analogy" in
-/// the README).
+/// a long horizon's certificates share few guard sets besides their loop
+/// closures. Moving the loop start here, only where a proposal meets it,
+/// replaces learning several longer loops up front with each failed
+/// lasso's end of a lone robot (one program each, most never proposed).
 fn like(a: &Guard, b: &Guard) -> bool {
     use Guard::*;
     match (*a, *b) {

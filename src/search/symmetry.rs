@@ -12,7 +12,7 @@
 //! solver need not propose them one by one. Start states are not mapped: a
 //! certificate that depends on them has no image. The encoding learns the
 //! images of one-robot patterns only: those of pairs cost the search more
-//! iterations than they saved (see the README, "After the symmetric images").
+//! iterations than they saved.
 
 use crate::search::convex::{self, Guard};
 use crate::world::geometry::HalfPlane;

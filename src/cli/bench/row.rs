@@ -31,8 +31,9 @@ impl Status {
     }
 }
 
-/// One line of the benchmark; the JSON form is documented in the README
-/// ("Speed"), and every field is always present (null where it does not apply).
+/// One line of the benchmark; the JSON form is documented in
+/// docs/benchmarks.md ("Columns"), and every field is always present (null
+/// where it does not apply).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Row {
     /// `table1/fig1-reach-avoid/k=3`, or a world file's name.
