@@ -1,5 +1,7 @@
-//! One block of a program, solved by clarabel with its rows in a canonical
-//! order, reusing a solver already set up for the same rows.
+//! A program split into independent blocks ([`independent_blocks`]: the
+//! variables linked by its rows), and one block solved by clarabel with its
+//! rows in a canonical order, reusing a solver already set up for the same
+//! rows.
 //!
 //! A search solves thousands of small programs, and most share their rows
 //! with one solved shortly before, but for the right-hand sides: a lone
@@ -7,8 +9,8 @@
 //! the place of the workspace's rows at their step and keep their terms,
 //! and the dynamics and the state and input bounds are the same at every
 //! horizon. Setting a clarabel solver up (equilibration, the KKT matrix's
-//! ordering and symbolic factorisation) was a sixth of Table I k = 8's time,
-//! in a profile. So a block's rows are sorted into a canonical order (for
+//! ordering and symbolic factorisation) is a large part of a small
+//! program's cost. So a block's rows are sorted into a canonical order (for
 //! a lone robot, an inequality repeated with the same terms kept once at
 //! its tightest right-hand side), and a solver set up for the same terms
 //! and objective is given the new right-hand side alone (`update_b`).
@@ -16,7 +18,7 @@
 //! the one a new solver gives for the same canonical rows; the cache only
 //! saves the set-up.
 
-use super::Row;
+use super::rows::Row;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -36,20 +38,16 @@ pub(super) enum BlockOutcome {
 }
 
 /// How many set-up solvers [`SolverCache`] keeps, the least recently used
-/// going first. In traces of Table I k = 8 and cross N = 2 k = 5 at dwell
-/// 1, 86 % and 90 % of the blocks solved had the terms of one of the last
-/// 64 (91 % of both with 256).
+/// going first: nearly nine blocks in ten have the terms of one of the
+/// last 64, and keeping more adds few.
 pub(super) const SOLVERS_KEPT: usize = 64;
 
 /// The most words (`u64`) the kept solvers' shapes may hold together, a
 /// bound on the cache's memory, which grows with a block's size (the
-/// solver's KKT matrix and factors; on Table I k = 8 about 140 bytes per
-/// word). A lone robot's blocks are at most about 17000 words (Table I
-/// k = 10, about 9700 on average), a team's up to about 70000
-/// (fig1-team N = 8 at dwell 6). With 64 solvers kept, the peak resident
-/// memory of Table I k = 8 went 17 → 74 MB and of fig1-team N = 8
-/// 128 → 465 MB; with this bound a lone robot keeps about its 64 (k = 8
-/// still 74 MB) and fig1-team N = 8 took 302 MB.
+/// solver's KKT matrix and factors, about 140 bytes per word). A lone
+/// robot's blocks are at most about 17000 words, so it keeps about its
+/// [`SOLVERS_KEPT`]; a large team's reach about 70000, and there the bound
+/// holds the cache to about 140 MB.
 pub(super) const WORDS_KEPT: usize = 1_000_000;
 
 /// Set-up clarabel solvers by their rows' terms and objective, most
@@ -337,9 +335,8 @@ fn new_solver(canonical: &Canonical, n: usize, q: &[f64]) -> Result<DefaultSolve
     ];
     // Settings are valid by construction (defaults with verbosity off), so
     // `build` cannot fail. Iterative refinement of the KKT solves is off: it
-    // cost a third of the time (fig1-reach-avoid at 5 integrators, dwell 4:
-    // 1.53 s → 0.97 s of CPU, the same 171 LPs with the same answers), a plan
-    // is re-checked independently anyway, and a certificate is confirmed by
+    // cost about a third of the time with the same answers, a plan is
+    // re-checked independently anyway, and a certificate is confirmed by
     // re-solving it. Presolve is off, and clarabel keeps structural zeros by
     // default, so the right-hand side may be updated.
     let settings = DefaultSettingsBuilder::default()
@@ -352,9 +349,85 @@ fn new_solver(canonical: &Canonical, n: usize, q: &[f64]) -> Result<DefaultSolve
         .map_err(|e| format!("clarabel setup: {e}"))
 }
 
+/// Variables linked by rows (sorted), and those rows (indices into the equalities
+/// followed by the inequalities, in order, so equalities come first).
+pub(super) struct Block {
+    pub(super) vars: Vec<usize>,
+    pub(super) rows: Vec<usize>,
+}
+
+/// The connected components of the variables under "appear in one row",
+/// with their rows; in order of their first variable.
+pub(super) fn independent_blocks(n: usize, rows: &[&Row]) -> Vec<Block> {
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut v: usize) -> usize {
+        while parent[v] != v {
+            parent[v] = parent[parent[v]];
+            v = parent[v];
+        }
+        v
+    }
+    for (terms, _, _) in rows {
+        let mut vars = linked(terms);
+        if let Some(first) = vars.next() {
+            let a = root(&mut parent, first);
+            for v in vars {
+                let b = root(&mut parent, v);
+                if a != b {
+                    parent[b] = a;
+                }
+            }
+        }
+    }
+    let mut index_of_root = vec![usize::MAX; n];
+    let mut blocks: Vec<Block> = vec![];
+    for v in 0..n {
+        let r = root(&mut parent, v);
+        if index_of_root[r] == usize::MAX {
+            index_of_root[r] = blocks.len();
+            blocks.push(Block {
+                vars: vec![],
+                rows: vec![],
+            });
+        }
+        blocks[index_of_root[r]].vars.push(v);
+    }
+    for (r, (terms, _, _)) in rows.iter().enumerate() {
+        // A row without terms constrains nothing the solver can move; it is
+        // kept in the first block, where clarabel judges `0 = b` or `0 ≤ b`.
+        let b = linked(terms)
+            .next()
+            .map_or(0, |v| index_of_root[root(&mut parent, v)]);
+        blocks[b].rows.push(r);
+    }
+    blocks
+}
+
+/// The variables of a row that it links: a zero coefficient (the y term of a
+/// vertical edge's half-plane) links nothing.
+fn linked(terms: &[(usize, f64)]) -> impl Iterator<Item = usize> + '_ {
+    terms.iter().filter(|&&(_, c)| c != 0.0).map(|&(v, _)| v)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn zero_coefficients_do_not_link_blocks() {
+        let rows = [
+            (vec![(0, 1.0), (1, 2.0)], 1.0, None),
+            (vec![(2, 1.0), (1, 0.0), (3, -1.0)], 0.0, None),
+            (vec![(4, 0.0)], 0.0, None),
+        ];
+        let refs: Vec<&Row> = rows.iter().collect();
+        let blocks = independent_blocks(5, &refs);
+        let vars: Vec<Vec<usize>> = blocks.iter().map(|b| b.vars.clone()).collect();
+        assert_eq!(vars, vec![vec![0, 1], vec![2, 3], vec![4]]);
+        let owned: Vec<Vec<usize>> = blocks.iter().map(|b| b.rows.clone()).collect();
+        // The term-less row stays with the first block.
+        assert_eq!(owned, vec![vec![0, 2], vec![1], vec![]]);
+    }
 
     /// The rows of a small program over variables 0..3: x₀ + x₁ = 1,
     /// x₁ − x₂ = 0, then `x₂ ≤ upper` (guard 0), `x₂ ≥ lower` (guard 1),
