@@ -1,6 +1,6 @@
 //! Printing formulas back to parseable text.
 
-use super::lex::is_identifier;
+use super::ident::is_identifier;
 use super::parse::Vocabulary;
 use super::{AreaRef, Atom, Cmp, Formula};
 use std::fmt::Write;

@@ -1,10 +1,10 @@
 //! The lexer for mission formulas: text → tokens with 1-based character columns.
 //!
-//! Identifiers are `[A-Za-z_][A-Za-z0-9_.-]*`, except that a `-` directly
-//! followed by `>` ends the identifier, so that `a->b` reads as `a -> b`.
+//! What an identifier is, is decided in [`super::ident`], which the world
+//! loader shares.
 
-use super::parse::LtlError;
-use super::Cmp;
+use super::ident::{ends_ident, is_ident_start};
+use super::{Cmp, LtlError};
 
 /// A token kind.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -106,40 +106,6 @@ impl Tok {
     }
 }
 
-/// The reserved words; they cannot be used as names.
-pub(crate) const KEYWORDS: [&str; 10] = [
-    "true", "false", "X", "F", "G", "U", "R", "in", "count", "all",
-];
-
-/// Whether `name` can be written in a formula as it is: it has identifier
-/// syntax and is not a keyword.
-pub(crate) fn is_identifier(name: &str) -> bool {
-    let mut chars = name.chars().peekable();
-    let Some(first) = chars.next() else {
-        return false;
-    };
-    if !is_ident_start(first) {
-        return false;
-    }
-    while let Some(c) = chars.next() {
-        if c == '-' && chars.peek() == Some(&'>') {
-            return false;
-        }
-        if !is_ident_continue(c) {
-            return false;
-        }
-    }
-    !KEYWORDS.contains(&name)
-}
-
-fn is_ident_start(c: char) -> bool {
-    c.is_ascii_alphabetic() || c == '_'
-}
-
-fn is_ident_continue(c: char) -> bool {
-    c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '-')
-}
-
 /// A token with the 1-based column (in characters) of its first character.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct Token {
@@ -194,7 +160,7 @@ pub(crate) fn lex(text: &str) -> Result<Vec<Token>, LtlError> {
             c if is_ident_start(c) => {
                 let mut j = i + 1;
                 while let Some(d) = at(j) {
-                    if !is_ident_continue(d) || (d == '-' && at(j + 1) == Some('>')) {
+                    if ends_ident(d, at(j + 1)) {
                         break;
                     }
                     j += 1;
@@ -362,17 +328,5 @@ mod tests {
         let err = lex("(a) ∧ b").expect_err("∧ is not allowed");
         assert_eq!(err.column, 5);
         assert!(err.message.contains("`∧`"), "{}", err.message);
-    }
-
-    #[test]
-    fn identifier_check() {
-        assert!(is_identifier("r1"));
-        assert!(is_identifier("goal.north-2"));
-        assert!(!is_identifier("X"));
-        assert!(!is_identifier("count"));
-        assert!(!is_identifier("1a"));
-        assert!(!is_identifier(""));
-        assert!(!is_identifier("a->b"));
-        assert!(!is_identifier("a b"));
     }
 }

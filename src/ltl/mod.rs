@@ -5,12 +5,25 @@
 //! [`crate::search::encode`]: it is the referee that plans are re-checked against.
 
 mod display;
+mod ident;
 mod lex;
 pub mod parse;
 pub mod semantics;
 
-pub use parse::{parse, LtlError, Vocabulary};
+pub use ident::is_identifier;
+pub(crate) use ident::{ends_ident, is_ident_start, KEYWORDS};
+pub use parse::{parse, Vocabulary};
 pub use semantics::{holds_for_every_completion, holds_on_lasso};
+
+/// A syntax or name error in a formula, with the 1-based column (in characters) where it was found.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("column {column}: {message}")]
+pub struct LtlError {
+    /// 1-based column, counted in characters.
+    pub column: usize,
+    /// What is wrong and how to fix it.
+    pub message: String,
+}
 
 /// What an atom speaks about: a labelled region or an obstacle (index into the
 /// world's lists). Obstacle atoms are always false: obstacles are outside the

@@ -22,6 +22,10 @@
 use super::lex::{lex, Tok, Token};
 use super::{AreaRef, Atom, Formula};
 
+/// Re-exported so that `ltl::parse::LtlError` names the parser's error type
+/// beside [`parse`].
+pub use super::LtlError;
+
 /// The names a formula may use.
 #[derive(Debug, Clone, Default)]
 pub struct Vocabulary {
@@ -33,16 +37,6 @@ pub struct Vocabulary {
     pub obstacles: Vec<String>,
     /// Named propositions already parsed, usable as atoms by name.
     pub propositions: Vec<(String, Formula)>,
-}
-
-/// A syntax or name error in a formula, with the 1-based column (in characters) where it was found.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("column {column}: {message}")]
-pub struct LtlError {
-    /// 1-based column, counted in characters.
-    pub column: usize,
-    /// What is wrong and how to fix it.
-    pub message: String,
 }
 
 /// How deeply operators and parentheses may nest before the parser gives up
