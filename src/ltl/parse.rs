@@ -20,7 +20,7 @@
 //! `G a` = `false R a`.
 
 use super::lex::{lex, Tok, Token};
-use super::{AreaRef, Atom, Formula};
+use super::{AreaRef, Atom, Cmp, Formula};
 
 /// Re-exported so that `ltl::parse::LtlError` names the parser's error type
 /// beside [`parse`].
@@ -38,6 +38,9 @@ pub struct Vocabulary {
     /// Named propositions already parsed, usable as atoms by name.
     pub propositions: Vec<(String, Formula)>,
 }
+
+/// How a count is written, appended to the count's error messages.
+const COUNT_SHAPE: &str = "write `count(r1, r2 in AREA) >= K` or `count(all in AREA) >= K`";
 
 /// How deeply operators and parentheses may nest before the parser gives up
 /// (keeps the recursive parser far from the end of the stack).
@@ -369,74 +372,19 @@ impl Parser<'_> {
 
     /// `count(R1, R2 in AREA) CMP K` or `count(all in AREA) CMP K`.
     fn count(&mut self) -> Result<Formula, LtlError> {
-        const SHAPE: &str = "write `count(r1, r2 in AREA) >= K` or `count(all in AREA) >= K`";
         self.bump();
         let open = self.peek().clone();
         if open.tok != Tok::LParen {
             return self.error(
                 open.column,
                 format!(
-                    "expected `(` after `count`, found {}; {SHAPE}",
+                    "expected `(` after `count`, found {}; {COUNT_SHAPE}",
                     open.tok.describe()
                 ),
             );
         }
         self.bump();
-        let mut robots = Vec::new();
-        let first = self.peek().clone();
-        if first.tok == Tok::All {
-            self.bump();
-            robots.extend(0..self.vocabulary.robots.len());
-            let next = self.peek().clone();
-            if next.tok != Tok::In {
-                return self.error(
-                    next.column,
-                    format!(
-                        "expected `in` after `all`, found {}; `all` stands for every robot \
-                         and cannot be combined with robot names; {SHAPE}",
-                        next.tok.describe()
-                    ),
-                );
-            }
-        } else {
-            loop {
-                let token = self.peek().clone();
-                let Tok::Ident(name) = &token.tok else {
-                    let what = if robots.is_empty() {
-                        "a robot name or `all`"
-                    } else {
-                        "a robot name"
-                    };
-                    return self.error(
-                        token.column,
-                        format!(
-                            "expected {what} in `count(`, found {}; known robots: {}; {SHAPE}",
-                            token.tok.describe(),
-                            list(&self.vocabulary.robots)
-                        ),
-                    );
-                };
-                robots.push(self.robot(name, token.column)?);
-                self.bump();
-                let next = self.peek().clone();
-                match next.tok {
-                    Tok::Comma => {
-                        self.bump();
-                    }
-                    Tok::In => break,
-                    other => {
-                        return self.error(
-                            next.column,
-                            format!(
-                                "expected `,` or `in` after robot `{name}` in `count(`, found \
-                                 {}; {SHAPE}",
-                                other.describe()
-                            ),
-                        )
-                    }
-                }
-            }
-        }
+        let mut robots = self.count_robots()?;
         self.bump(); // `in`
         let area = self.area("`in`")?;
         let close = self.peek().clone();
@@ -458,7 +406,7 @@ impl Parser<'_> {
                 return self.error(
                     close.column,
                     format!(
-                        "expected `)` to close `count(` at column {}, found {}; {SHAPE}",
+                        "expected `)` to close `count(` at column {}, found {}; {COUNT_SHAPE}",
                         open.column,
                         other.describe()
                     ),
@@ -471,12 +419,87 @@ impl Parser<'_> {
                 cmp_token.column,
                 format!(
                     "expected a comparison (>= <= == = > < !=) after `count(...)`, found {}; \
-                     {SHAPE}",
+                     {COUNT_SHAPE}",
                     cmp_token.tok.describe()
                 ),
             );
         };
         self.bump();
+        let bound = self.count_bound(cmp)?;
+        self.bump();
+        robots.sort_unstable();
+        robots.dedup();
+        Ok(Formula::Atom(Atom::Count {
+            robots,
+            area,
+            cmp,
+            bound,
+        }))
+    }
+
+    /// The robots of a count, up to (not past) its `in`: `all`, or names
+    /// separated by commas.
+    fn count_robots(&mut self) -> Result<Vec<usize>, LtlError> {
+        let mut robots = Vec::new();
+        let first = self.peek().clone();
+        if first.tok == Tok::All {
+            self.bump();
+            robots.extend(0..self.vocabulary.robots.len());
+            let next = self.peek().clone();
+            if next.tok != Tok::In {
+                return self.error(
+                    next.column,
+                    format!(
+                        "expected `in` after `all`, found {}; `all` stands for every robot \
+                         and cannot be combined with robot names; {COUNT_SHAPE}",
+                        next.tok.describe()
+                    ),
+                );
+            }
+        } else {
+            loop {
+                let token = self.peek().clone();
+                let Tok::Ident(name) = &token.tok else {
+                    let what = if robots.is_empty() {
+                        "a robot name or `all`"
+                    } else {
+                        "a robot name"
+                    };
+                    return self.error(
+                        token.column,
+                        format!(
+                            "expected {what} in `count(`, found {}; known robots: {}; {COUNT_SHAPE}",
+                            token.tok.describe(),
+                            list(&self.vocabulary.robots)
+                        ),
+                    );
+                };
+                robots.push(self.robot(name, token.column)?);
+                self.bump();
+                let next = self.peek().clone();
+                match next.tok {
+                    Tok::Comma => {
+                        self.bump();
+                    }
+                    Tok::In => break,
+                    other => {
+                        return self.error(
+                            next.column,
+                            format!(
+                                "expected `,` or `in` after robot `{name}` in `count(`, found \
+                                 {}; {COUNT_SHAPE}",
+                                other.describe()
+                            ),
+                        )
+                    }
+                }
+            }
+        }
+        Ok(robots)
+    }
+
+    /// The bound K after a count's comparison `cmp`, not yet consumed.
+    fn count_bound(&mut self, cmp: Cmp) -> Result<usize, LtlError> {
         let bound_token = self.peek().clone();
         let bound = match &bound_token.tok {
             Tok::Number(text) if text.chars().all(|c| c.is_ascii_digit()) => {
@@ -503,22 +526,14 @@ impl Parser<'_> {
                 return self.error(
                     bound_token.column,
                     format!(
-                        "expected a non-negative integer bound after `{}`, found {}; {SHAPE}",
+                        "expected a non-negative integer bound after `{}`, found {}; {COUNT_SHAPE}",
                         cmp.symbol(),
                         other.describe()
                     ),
                 )
             }
         };
-        self.bump();
-        robots.sort_unstable();
-        robots.dedup();
-        Ok(Formula::Atom(Atom::Count {
-            robots,
-            area,
-            cmp,
-            bound,
-        }))
+        Ok(bound)
     }
 }
 
