@@ -254,7 +254,8 @@ pub fn fig1_team(n_robots: usize, integrators: usize) -> String {
     )
     .with_planner(vec![
         "# The recurrence needs a long lasso: hold each plan step for 6 samples (3 s),".into(),
-        "# so that the SAT horizon counts cell visits (see README, \"dwell\").".into(),
+        "# so that the SAT horizon counts cell visits (see docs/world-format.md, \"dwell\")."
+            .into(),
         "dwell = 6".into(),
         "timeout_s = 600".into(),
     ])
