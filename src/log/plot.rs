@@ -21,9 +21,9 @@ use super::writer::{ChannelId, ChannelSpec, Sink};
 use super::LogError;
 use super::{log_time, Recorder, Run};
 use crate::ltl::{Atom, Formula, Vocabulary};
-use crate::sim::checks::{clearance, walls};
+use crate::sim::checks::{clearance, footprint_shapes, obstacle_shapes, walls};
 use crate::world::World;
-use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::math::Pose;
 use parry2d_f64::shape::SharedShape;
 use serde_json::{json, Value};
 
@@ -224,25 +224,8 @@ impl Recorder for Plots {
             &propositions_schema(),
         );
         self.propositions = Some(out.channel(&spec)?);
-        self.footprints = world
-            .robots
-            .iter()
-            .map(|r| SharedShape::cuboid(r.footprint, r.footprint))
-            .collect();
-        self.obstacles = world
-            .obstacles
-            .iter()
-            .map(|o| {
-                let points = o
-                    .polygon
-                    .vertices
-                    .iter()
-                    .map(|v| Vector::new(v[0], v[1]))
-                    .collect();
-                // A loaded world's obstacles are convex polygons of positive area.
-                SharedShape::convex_polyline(points).expect("obstacle polygons are convex")
-            })
-            .collect();
+        self.footprints = footprint_shapes(world);
+        self.obstacles = obstacle_shapes(world);
         self.walls = walls(world.workspace);
         let vocabulary = Vocabulary {
             robots: world.robots.iter().map(|r| r.name.clone()).collect(),

@@ -248,25 +248,8 @@ impl<'w> Monitor<'w> {
         pass_ends: &[usize],
         loop_entry: Option<usize>,
     ) -> Monitor<'w> {
-        let footprints = world
-            .robots
-            .iter()
-            .map(|r| SharedShape::cuboid(r.footprint, r.footprint))
-            .collect();
-        let obstacles: Vec<SharedShape> = world
-            .obstacles
-            .iter()
-            .map(|o| {
-                let points = o
-                    .polygon
-                    .vertices
-                    .iter()
-                    .map(|v| Vector::new(v[0], v[1]))
-                    .collect();
-                // A loaded world's obstacles are convex polygons of positive area.
-                SharedShape::convex_polyline(points).expect("obstacle polygons are convex")
-            })
-            .collect();
+        let footprints = footprint_shapes(world);
+        let obstacles = obstacle_shapes(world);
         let walls = walls(world.workspace);
         let obstacle_boxes = obstacles.iter().map(|o| o.compute_local_aabb()).collect();
         let wall_boxes = walls.iter().map(|(pose, w)| w.compute_aabb(pose)).collect();
@@ -643,6 +626,34 @@ pub fn clearance(
         Some(c) => c.dist.min(0.0),
         None => 0.0,
     }
+}
+
+/// The robots' footprints as parry shapes (square, half-extent
+/// `footprint`), in world order.
+pub fn footprint_shapes(world: &World) -> Vec<SharedShape> {
+    world
+        .robots
+        .iter()
+        .map(|r| SharedShape::cuboid(r.footprint, r.footprint))
+        .collect()
+}
+
+/// The obstacles as parry shapes, in world order.
+pub fn obstacle_shapes(world: &World) -> Vec<SharedShape> {
+    world
+        .obstacles
+        .iter()
+        .map(|o| {
+            let points = o
+                .polygon
+                .vertices
+                .iter()
+                .map(|v| Vector::new(v[0], v[1]))
+                .collect();
+            // A loaded world's obstacles are convex polygons of positive area.
+            SharedShape::convex_polyline(points).expect("obstacle polygons are convex")
+        })
+        .collect()
 }
 
 /// The workspace walls: four static boxes just outside the bounds, as
