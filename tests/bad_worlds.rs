@@ -1,51 +1,10 @@
 //! Every kind of bad world file is refused with the place and the fix; the
 //! non-fatal findings become warnings. Each test edits one valid world.
 
+mod common;
+
+use common::worlds::{edit, GOOD};
 use smcplan::world::{LoopEnd, World, WorldError};
-
-const GOOD: &str = r#"# a small valid world
-[workspace]
-bounds = [0, 6, 0, 3]
-
-[[obstacle]]
-name = "o1"
-box = [1, 2, 0, 2.4]
-
-[[region]]
-name = "p1"
-box = [0, 1, 2, 3]
-
-[[region]]
-name = "goal"
-polygon = [[5, 1.5], [6, 1.5], [6, 2.5], [5, 2.5]]
-
-[[robot]]
-name = "r1"
-start = [0.5, 0.5]
-dynamics = { integrators = 2, dt = 0.5 }
-u_max = 0.2
-x_max = 1.0
-
-[[robot]]
-name = "r2"
-start = [0.5, 1.0]
-dynamics = { integrators = 2, dt = 0.5 }
-u_max = 0.2
-x_max = 1.0
-
-[mission]
-epsilon = 0.2
-formula = "F (r1 in goal) & G !(r1 in o1)"
-
-[planner]
-max_horizon = 30
-"#;
-
-/// `GOOD` with the single occurrence of `from` replaced by `to`.
-fn edit(from: &str, to: &str) -> String {
-    assert_eq!(GOOD.matches(from).count(), 1, "`{from}` must occur once");
-    GOOD.replacen(from, to, 1)
-}
 
 fn load(text: &str) -> Result<World, WorldError> {
     World::from_toml_str(text, "bad.toml", "bad")

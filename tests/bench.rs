@@ -2,15 +2,15 @@
 //! the re-check of their plans. Not a timed test: no figure is compared with
 //! a time.
 //!
-//! The rows run at `--dwell 4`: the tests use the debug build, which is about
-//! ten times slower than release, and at the paper's encoding (dwell 1) even
-//! these two rows took over 60 s there on the 2-core machine, beyond the
-//! 20 s budget; at dwell 4 they take a second or two. The code path
-//! (generation, planning, re-check, output) is the same.
+//! The rows run at `--dwell 4`, a coarser encoding than the paper's, so that
+//! they stay well inside the `--timeout 20` given here even in a debug build;
+//! the code path (generation, planning, re-check, output) is the same.
 
+mod common;
+
+use common::run::smcplan;
+use common::worlds::shipped;
 use serde_json::Value;
-use std::path::Path;
-use std::process::Command;
 
 /// Every field of a row, as documented in the README ("Speed").
 const FIELDS: [&str; 30] = [
@@ -49,16 +49,13 @@ const FIELDS: [&str; 30] = [
 /// Runs `smcplan bench ARGS --timeout 20 --repeat 1 --dwell 4 --json` and
 /// returns its rows (stdout) and its stderr, which holds the summaries.
 fn bench(args: &[&str]) -> (Vec<Value>, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
-        .arg("bench")
-        .args(args)
-        .args(["--timeout", "20", "--repeat", "1", "--dwell", "4", "--json"])
-        .output()
-        .expect("the smcplan binary runs");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let stderr = String::from_utf8_lossy(&output.stderr);
+    let mut all = vec!["bench"];
+    all.extend_from_slice(args);
+    all.extend(["--timeout", "20", "--repeat", "1", "--dwell", "4", "--json"]);
+    let run = smcplan(all);
+    let (stdout, stderr) = (&run.stdout, &run.stderr);
     assert_eq!(
-        output.status.code(),
+        run.code,
         Some(0),
         "bench {args:?} failed\nstdout:\n{stdout}\nstderr:\n{stderr}"
     );
@@ -68,7 +65,7 @@ fn bench(args: &[&str]) -> (Vec<Value>, String) {
             serde_json::from_str(line).unwrap_or_else(|e| panic!("not a JSON line ({e}): {line}"))
         })
         .collect();
-    (rows, stderr.into_owned())
+    (rows, stderr.clone())
 }
 
 /// The one row of `args`, checked field by field.
@@ -184,12 +181,9 @@ fn robot_orders_are_runs_of_one_row() {
 
 #[test]
 fn list_names_every_row_of_the_three_tables() {
-    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
-        .args(["bench", "--list"])
-        .output()
-        .expect("the smcplan binary runs");
-    assert!(output.status.success());
-    let stdout = String::from_utf8_lossy(&output.stdout);
+    let run = smcplan(["bench", "--list"]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    let stdout = &run.stdout;
     let names: Vec<&str> = stdout.lines().collect();
     let count = |prefix: &str| names.iter().filter(|n| n.starts_with(prefix)).count();
     assert_eq!(
@@ -201,36 +195,25 @@ fn list_names_every_row_of_the_three_tables() {
 
 #[test]
 fn no_matching_instance_is_bad_input() {
-    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
-        .args(["bench", "--filter", "no-such-instance"])
-        .output()
-        .expect("the smcplan binary runs");
-    assert_eq!(output.status.code(), Some(2));
+    let run = smcplan(["bench", "--filter", "no-such-instance"]);
+    assert_eq!(run.code, Some(2));
 }
 
 /// Runs `smcplan bench --sim --repeat 1 --json WORLD`: its rows and stderr.
 fn bench_sim(world: &str) -> (Vec<Value>, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
-        .args(["bench", "--sim", "--repeat", "1", "--json", world])
-        .output()
-        .expect("the smcplan binary runs");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "stdout:\n{stdout}\nstderr:\n{stderr}"
-    );
+    let run = smcplan(["bench", "--sim", "--repeat", "1", "--json", world]);
+    let (stdout, stderr) = (&run.stdout, &run.stderr);
+    assert_eq!(run.code, Some(0), "stdout:\n{stdout}\nstderr:\n{stderr}");
     let rows = stdout
         .lines()
         .map(|line| serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}")))
         .collect();
-    (rows, stderr.into_owned())
+    (rows, stderr.clone())
 }
 
 #[test]
 fn sim_rows_time_execution_and_logging() {
-    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/fig1-visit-1.toml");
+    let world = shipped("fig1-visit-1.toml");
     let world = world.to_str().expect("a UTF-8 path");
     let (rows, stderr) = bench_sim(world);
     assert_eq!(rows.len(), 1, "one row per world; stderr: {stderr}");
@@ -262,7 +245,7 @@ fn sim_rows_time_execution_and_logging() {
 
 #[test]
 fn sim_of_an_unsat_world_skips_it() {
-    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/unsat-walled.toml");
+    let world = shipped("unsat-walled.toml");
     let world = world.to_str().expect("a UTF-8 path");
     let (rows, stderr) = bench_sim(world);
     assert!(rows.is_empty());

@@ -1,9 +1,14 @@
-//! The SAT encoding of ψ against direct LTL semantics: on random formulas and
-//! random region lassos, the encoding restricted to the lasso is satisfiable
-//! exactly when the lasso satisfies the formula (both directions).
+//! The SAT encoding of ψ against the tests' own LTL oracle: on random
+//! formulas and random region lassos, the encoding restricted to the lasso is
+//! satisfiable exactly when the lasso satisfies the formula (both
+//! directions).
 
+mod common;
+
+use common::oracle::formula_holds;
+use common::worlds::load_shipped as shipped;
 use proptest::prelude::*;
-use smcplan::ltl::{holds_on_lasso, AreaRef, Atom, Cmp, Formula};
+use smcplan::ltl::{AreaRef, Atom, Cmp, Formula};
 use smcplan::search::convex::{self, ConvexStats, Guard};
 use smcplan::search::encode::{Encoding, SeparationHints};
 use smcplan::World;
@@ -111,24 +116,13 @@ fn lasso(
     (cells, loop_start)
 }
 
+/// ψ on the lasso of cells, by the tests' own oracle, with labels from the
+/// cells.
 fn semantics(world: &World, f: &Formula, cells: &[Vec<usize>], loop_start: Option<usize>) -> bool {
-    let inside = |i: usize, t: usize, area: AreaRef| match area {
+    formula_holds(f, cells[0].len(), loop_start, |i, t, area| match area {
         AreaRef::Region(r) => world.cells[cells[i][t]].labels.contains(&r),
         AreaRef::Obstacle(_) => false,
-    };
-    let mut atom = |t: usize, a: &Atom| match a {
-        Atom::In { robot, area } => inside(*robot, t, *area),
-        Atom::Count {
-            robots,
-            area,
-            cmp,
-            bound,
-        } => cmp.holds(
-            robots.iter().filter(|&&i| inside(i, t, *area)).count(),
-            *bound,
-        ),
-    };
-    holds_on_lasso(f, cells[0].len(), loop_start, &mut atom)
+    })
 }
 
 proptest! {
@@ -162,16 +156,6 @@ fn the_strip_has_three_cells_in_a_row() {
         vec![2, 2, 3],
         "a row of three cells, each adjacent to itself"
     );
-}
-
-fn shipped_path(file: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("worlds")
-        .join(file)
-}
-
-fn shipped(file: &str) -> World {
-    World::from_file(shipped_path(file)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn separation(a: usize, b: usize, t: usize, dir: usize) -> Guard {
@@ -431,7 +415,8 @@ fn separation_chains_found_by_arithmetic_are_infeasible_programs() {
 
 /// cross-4 with no mission, so that only the cells and separations decide.
 fn cross4_without_mission() -> World {
-    let text = std::fs::read_to_string(shipped_path("cross-4.toml")).expect("cross-4 is shipped");
+    let text = std::fs::read_to_string(common::worlds::shipped("cross-4.toml"))
+        .expect("cross-4 is shipped");
     let text = text.replace(
         r#"formula = "F (r1 in east) & F (r2 in west) & F (r3 in north) & F (r4 in south)""#,
         r#"formula = "true""#,

@@ -4,18 +4,17 @@
 
 mod common;
 
+use common::worlds::{shipped, shipped_dir, Corner};
 use smcplan::log::{write_run, Log, Run};
 use smcplan::plan::RobotPlan;
 use smcplan::sim::Violated;
 use smcplan::{execute, verdict, Plan, PlanOptions, SimError, SimOptions, World};
-use std::path::Path;
 
 /// Without a plan (unsat).
 const SKIPPED: &[&str] = &["unsat-walled"];
 
 fn shipped_world(name: &str) -> World {
-    World::from_file(Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("worlds/{name}.toml")))
-        .expect("shipped worlds load")
+    World::from_file(shipped(&format!("{name}.toml"))).expect("shipped worlds load")
 }
 
 fn plan_of(world: &World) -> Plan {
@@ -28,17 +27,16 @@ fn plan_of(world: &World) -> Plan {
 #[test]
 fn shipped_worlds_execute_and_their_logs_agree() {
     let dir = tempfile::tempdir().expect("temporary directory");
-    let mut names: Vec<String> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds"))
-            .expect("worlds/ is there")
-            .filter_map(|e| {
-                let p = e.ok()?.path();
-                if p.extension()? != "toml" {
-                    return None;
-                }
-                Some(p.file_stem()?.to_string_lossy().into_owned())
-            })
-            .collect();
+    let mut names: Vec<String> = std::fs::read_dir(shipped_dir())
+        .expect("worlds/ is there")
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            if p.extension()? != "toml" {
+                return None;
+            }
+            Some(p.file_stem()?.to_string_lossy().into_owned())
+        })
+        .collect();
     names.sort();
     let mut ran = 0;
     for name in &names {
@@ -75,32 +73,15 @@ fn shipped_worlds_execute_and_their_logs_agree() {
     assert!(ran >= 5, "only {ran} shipped worlds ran");
 }
 
-/// The corner world: a block in the south-west corner of the workspace, a
-/// goal in the north-east; a velocity-driven robot (one integrator) starts
-/// west of the block.
-const CORNER_WORLD: &str = r#"
-[workspace]
-bounds = [0, 3, 0, 3]
-
-[[obstacle]]
-name = "block"
-box = [1, 2, 0, 2]
-
-[[region]]
-name = "goal"
-box = [2, 3, 2.5, 3]
-
-[[robot]]
-name = "r1"
-start = [0.5, 1.5]
-dynamics = { integrators = 1, dt = 0.5 }
-u_max = 2.0
-x_max = 1.0
-
-[mission]
-epsilon = 0.2
-formula = "F (r1 in goal)"
-"#;
+/// The corner world with its one robot, which must reach the goal.
+fn corner() -> String {
+    Corner {
+        home: false,
+        r2: false,
+        mission: r#"formula = "F (r1 in goal)""#,
+    }
+    .text()
+}
 
 /// A first-order plan through `points` (one per sample), then at rest:
 /// the last point is repeated and the loop is that last, still step.
@@ -116,7 +97,7 @@ fn first_order_plan(world: &World, points: &[[f64; 2]]) -> Plan {
 
 #[test]
 fn a_corner_cut_between_samples_is_a_violation_between_those_samples() {
-    let world = World::from_toml_str(CORNER_WORLD, "<corner>", "corner").expect("world loads");
+    let world = World::from_toml_str(&corner(), "<corner>", "corner").expect("world loads");
     // Sample 1 is 0.15 m west of the block, sample 2 0.25 m above it; the
     // straight segment between them (t = 0.5 … 1.0 s) clips the block's
     // corner (1, 2) with the footprint for t in (0.65, 0.69) s.
@@ -148,7 +129,7 @@ fn a_corner_cut_between_samples_is_a_violation_between_those_samples() {
 
 #[test]
 fn a_safe_hand_made_plan_is_satisfied_and_tracked() {
-    let world = World::from_toml_str(CORNER_WORLD, "<corner>", "corner").expect("world loads");
+    let world = World::from_toml_str(&corner(), "<corner>", "corner").expect("world loads");
     let plan = first_order_plan(&world, &[[0.5, 1.5], [0.5, 2.3], [1.5, 2.6], [2.4, 2.75]]);
     smcplan::plan::verify(&world, &plan).expect("a valid plan");
     let execution = execute(&world, &plan, &SimOptions::default()).expect("the plan fits");
@@ -224,7 +205,7 @@ fn the_loop_is_executed_again_and_closes() {
 
 #[test]
 fn plans_that_do_not_fit_the_world_are_refused() {
-    let world = World::from_toml_str(CORNER_WORLD, "<corner>", "corner").expect("world loads");
+    let world = World::from_toml_str(&corner(), "<corner>", "corner").expect("world loads");
     let plan = first_order_plan(&world, &[[0.5, 1.5], [0.5, 2.3]]);
     let mut renamed = plan.clone();
     renamed.robots[0].name = "r9".into();
@@ -254,7 +235,7 @@ fn plans_that_do_not_fit_the_world_are_refused() {
 
 #[test]
 fn a_chain_of_three_integrators_is_tracked_through_its_actuator() {
-    let text = CORNER_WORLD
+    let text = corner()
         .replace("integrators = 1", "integrators = 3")
         .replace("F (r1 in goal)", "G !(r1 in block)")
         .replace("start = [0.5, 1.5]", "start = [0.5, 2.5]");

@@ -6,7 +6,6 @@
 mod common;
 use common::robot_plan;
 use std::path::Path;
-use std::process::Command;
 
 /// A one-robot world whose plan takes 2 s.
 const WORLD: &str = r#"[workspace]
@@ -48,21 +47,23 @@ fn write_plan(dir: &Path) -> std::path::PathBuf {
 #[cfg(not(feature = "live"))]
 #[test]
 fn live_without_the_feature_says_how_to_rebuild() {
+    use std::ffi::OsStr;
     let dir = tempfile::tempdir().expect("dir");
     let world = dir.path().join("live.toml");
     std::fs::write(&world, WORLD).expect("write");
     let plan = write_plan(dir.path());
     let log = dir.path().join("live.mcap");
-    let out = Command::new(env!("CARGO_BIN_EXE_smcplan"))
-        .args(["run", world.to_str().expect("utf-8"), "--plan"])
-        .arg(&plan)
-        .arg("--log")
-        .arg(&log)
-        .arg("--live")
-        .output()
-        .expect("smcplan runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let out = common::run::smcplan([
+        OsStr::new("run"),
+        world.as_os_str(),
+        OsStr::new("--plan"),
+        plan.as_os_str(),
+        OsStr::new("--log"),
+        log.as_os_str(),
+        OsStr::new("--live"),
+    ]);
+    let stderr = &out.stderr;
+    assert_eq!(out.code, Some(2), "{stderr}");
     assert!(stderr.contains("--features live"), "{stderr}");
     assert!(!log.exists(), "nothing is written");
 }
@@ -84,7 +85,7 @@ fn a_client_on_loopback_receives_the_robot_transforms() {
     std::fs::write(&world, WORLD).expect("write");
     let plan = write_plan(dir.path());
     let log = dir.path().join("live.mcap");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_smcplan"))
+    let mut child = common::run::command()
         .args(["run", world.to_str().expect("utf-8"), "--plan"])
         .arg(&plan)
         .arg("--log")

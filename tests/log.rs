@@ -2,127 +2,47 @@
 //! and `smcplan check` on good, altered, damaged and foreign files.
 
 mod common;
-use common::robot_plan;
+use common::run::smcplan_in;
+use common::worlds::{corner_plan, corner_setup, Corner, Setup};
 use smcplan::log::{Log, PLAN_ATTACHMENT, RUN_METADATA, VERDICT_METADATA, WORLD_ATTACHMENT};
 use smcplan::sim::Frame;
 use smcplan::{Plan, World};
 use std::borrow::Cow;
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
-/// A block in the south-west, a goal in the north-east, a velocity-driven robot.
-const CORNER_WORLD: &str = r#"# A corner world for the log tests.
-[workspace]
-bounds = [0, 3, 0, 3]
-
-[[obstacle]]
-name = "block"
-box = [1, 2, 0, 2]
-
-[[region]]
-name = "goal"
-box = [2, 3, 2.5, 3]
-
-[[robot]]
-name = "r1"
-start = [0.5, 1.5]
-dynamics = { integrators = 1, dt = 0.5 }
-u_max = 2.0
-x_max = 1.0
-
-[[robot]]
-name = "r2"
-start = [2.5, 0.5]
-dynamics = { integrators = 1, dt = 0.5 }
-u_max = 2.0
-x_max = 1.0
-
-[mission]
-epsilon = 0.2
-formula = "F (r1 in goal) & G !(r2 in goal)"
-"#;
-
-/// A safe plan: r1 goes up, then east into the goal; r2 waits.
-fn safe_plan(world: &World) -> Plan {
-    let r1 = robot_plan(world, 0, &[[0.5, 1.5], [0.5, 2.3], [1.5, 2.6], [2.4, 2.75]]);
-    let r2 = robot_plan(world, 1, &[[2.5, 0.5]; 4]);
-    Plan {
-        horizon: 4,
-        loop_start: Some(4),
-        dt: 0.5,
-        robots: vec![r1, r2],
+/// The corner world with a second robot that must keep out of the goal.
+fn corner() -> String {
+    Corner {
+        home: false,
+        r2: true,
+        mission: r#"formula = "F (r1 in goal) & G !(r2 in goal)""#,
     }
-}
-
-struct Setup {
-    dir: tempfile::TempDir,
-    world: PathBuf,
-    plan: PathBuf,
+    .text()
 }
 
 fn setup() -> Setup {
-    let dir = tempfile::tempdir().expect("temporary directory");
-    let world_path = dir.path().join("corner.toml");
-    std::fs::write(&world_path, CORNER_WORLD).expect("write world");
-    let world = World::from_file(&world_path).expect("world loads");
-    let plan = safe_plan(&world);
-    smcplan::plan::verify(&world, &plan).expect("a valid plan");
-    let plan_path = dir.path().join("plan.json");
-    std::fs::write(&plan_path, serde_json::to_string(&plan).expect("json")).expect("write plan");
-    Setup {
-        dir,
-        world: world_path,
-        plan: plan_path,
-    }
-}
-
-fn smcplan(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_smcplan"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("smcplan runs")
+    corner_setup(&corner())
 }
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-/// `run --plan … --log …` in the setup's folder; returns the log's path.
-fn run_logged(s: &Setup, name: &str, extra: &[&str]) -> (Output, PathBuf) {
-    let log = s.dir.path().join(name);
-    let mut args = vec![
-        "run",
-        s.world.to_str().expect("utf-8 path"),
-        "--plan",
-        s.plan.to_str().expect("utf-8 path"),
-        "--log",
-        log.to_str().expect("utf-8 path"),
-    ];
-    args.extend_from_slice(extra);
-    (smcplan(&args, s.dir.path()), log)
-}
-
 #[test]
 fn run_and_check_agree_and_the_file_has_what_the_run_wrote() {
     let s = setup();
-    let (out, log) = run_logged(&s, "safe.mcap", &[]);
-    let stdout = text(&out.stdout);
-    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    let (out, log) = s.run_logged("safe.mcap", &[]);
+    let stdout = &out.stdout;
+    assert_eq!(out.code, Some(0), "{stdout}{}", out.stderr);
     assert!(stdout.contains("SATISFIED"), "{stdout}");
     assert!(
         stdout.contains(&format!("log: {}", log.display())),
         "{stdout}"
     );
-    let check = smcplan(&["check", log.to_str().expect("utf-8")], s.dir.path());
-    let check_out = text(&check.stdout);
-    assert_eq!(
-        check.status.code(),
-        Some(0),
-        "{check_out}{}",
-        text(&check.stderr)
-    );
+    let check = smcplan_in(["check", log.to_str().expect("utf-8")], s.dir.path());
+    let check_out = &check.stdout;
+    assert_eq!(check.code, Some(0), "{check_out}{}", check.stderr);
     assert!(
         check_out.contains("the same verdict as recorded"),
         "{check_out}"
@@ -134,7 +54,7 @@ fn run_and_check_agree_and_the_file_has_what_the_run_wrote() {
             .map(str::to_string)
             .collect::<Vec<_>>()
     };
-    assert_eq!(verdict_lines(&stdout), verdict_lines(&check_out));
+    assert_eq!(verdict_lines(stdout), verdict_lines(check_out));
 
     // Read it with the mcap crate alone.
     let bytes = std::fs::read(&log).expect("the log");
@@ -188,7 +108,7 @@ fn run_and_check_agree_and_the_file_has_what_the_run_wrote() {
         .find(|a| a.name == WORLD_ATTACHMENT)
         .expect("world attachment");
     let world = mcap::read::attachment(&bytes, world_index).expect("attachment reads");
-    assert_eq!(text(&world.data), CORNER_WORLD);
+    assert_eq!(text(&world.data), corner());
     let meta: BTreeSet<_> = summary
         .metadata_indexes
         .iter()
@@ -222,8 +142,8 @@ fn run_and_check_agree_and_the_file_has_what_the_run_wrote() {
 #[test]
 fn run_writes_under_logs_by_default_and_json_names_the_file() {
     let s = setup();
-    let out = smcplan(
-        &[
+    let out = smcplan_in(
+        [
             "run",
             s.world.to_str().expect("utf-8"),
             "--plan",
@@ -232,8 +152,8 @@ fn run_writes_under_logs_by_default_and_json_names_the_file() {
         ],
         s.dir.path(),
     );
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).expect("one JSON object");
     assert_eq!(v["satisfied"], true);
     let log = v["log"].as_str().expect("the log's path");
     assert!(
@@ -247,13 +167,13 @@ fn run_writes_under_logs_by_default_and_json_names_the_file() {
 #[test]
 fn noise_is_reported_and_the_log_agrees() {
     let s = setup();
-    let (out, log) = run_logged(&s, "noisy.mcap", &["--noise", "1000", "--seed", "3"]);
-    let stdout = text(&out.stdout);
-    assert_eq!(out.status.code(), Some(1), "{stdout}{}", text(&out.stderr));
+    let (out, log) = s.run_logged("noisy.mcap", &["--noise", "1000", "--seed", "3"]);
+    let stdout = &out.stdout;
+    assert_eq!(out.code, Some(1), "{stdout}{}", out.stderr);
     assert!(stdout.contains("VIOLATED"), "{stdout}");
-    let check = smcplan(&["check", log.to_str().expect("utf-8")], s.dir.path());
-    assert_eq!(check.status.code(), Some(1));
-    assert!(text(&check.stdout).contains("the same verdict as recorded"));
+    let check = smcplan_in(["check", log.to_str().expect("utf-8")], s.dir.path());
+    assert_eq!(check.code, Some(1));
+    assert!(check.stdout.contains("the same verdict as recorded"));
 }
 
 /// Rewrites a log with the mcap crate: `keep_attachment` filters the
@@ -305,8 +225,8 @@ fn rewrite(
 #[test]
 fn check_rejects_a_log_whose_states_were_altered() {
     let s = setup();
-    let (out, log) = run_logged(&s, "safe.mcap", &[]);
-    assert_eq!(out.status.code(), Some(0));
+    let (out, log) = s.run_logged("safe.mcap", &[]);
+    assert_eq!(out.code, Some(0));
     // Keep r1 out of the goal after t = 1 s: 0.5 m further south.
     let altered = s.dir.path().join("altered.mcap");
     rewrite(&log, &altered, &|_| true, &|topic, frame| {
@@ -314,14 +234,9 @@ fn check_rejects_a_log_whose_states_were_altered() {
             frame.state[1] -= 0.5;
         }
     });
-    let check = smcplan(&["check", altered.to_str().expect("utf-8")], s.dir.path());
-    let stdout = text(&check.stdout);
-    assert_eq!(
-        check.status.code(),
-        Some(1),
-        "{stdout}{}",
-        text(&check.stderr)
-    );
+    let check = smcplan_in(["check", altered.to_str().expect("utf-8")], s.dir.path());
+    let stdout = &check.stdout;
+    assert_eq!(check.code, Some(1), "{stdout}{}", check.stderr);
     assert!(stdout.contains("`F (r1 in goal)`, fails"), "{stdout}");
     assert!(
         stdout.contains("the log recorded a different verdict (satisfied)"),
@@ -339,8 +254,8 @@ fn check_rejects_a_log_whose_states_were_altered() {
 #[test]
 fn check_refuses_what_is_not_a_complete_run_log() {
     let s = setup();
-    let (out, log) = run_logged(&s, "safe.mcap", &[]);
-    assert_eq!(out.status.code(), Some(0));
+    let (out, log) = s.run_logged("safe.mcap", &[]);
+    assert_eq!(out.code, Some(0));
     let dir = s.dir.path();
     let bytes = std::fs::read(&log).expect("the log");
 
@@ -369,9 +284,9 @@ fn check_refuses_what_is_not_a_complete_run_log() {
         (&no_plan, "no embedded plan"),
         (&missing, "missing.mcap"),
     ] {
-        let check = smcplan(&["check", file.to_str().expect("utf-8")], dir);
-        let stderr = text(&check.stderr);
-        assert_eq!(check.status.code(), Some(2), "{}: {stderr}", file.display());
+        let check = smcplan_in(["check", file.to_str().expect("utf-8")], dir);
+        let stderr = &check.stderr;
+        assert_eq!(check.code, Some(2), "{}: {stderr}", file.display());
         assert!(stderr.contains(expected), "{}: {stderr}", file.display());
         assert!(check.stdout.is_empty());
     }
@@ -381,7 +296,7 @@ fn check_refuses_what_is_not_a_complete_run_log() {
 fn run_refuses_a_plan_of_another_world_and_writes_nothing() {
     let s = setup();
     let world = World::from_file(&s.world).expect("world");
-    let good = safe_plan(&world);
+    let good = corner_plan(&world);
     let dir = s.dir.path();
     let mut cases: Vec<(&str, Plan, &str)> = vec![];
     let mut one_robot = good.clone();
@@ -406,8 +321,8 @@ fn run_refuses_a_plan_of_another_world_and_writes_nothing() {
         let path = dir.join(name);
         std::fs::write(&path, serde_json::to_string(&plan).expect("json")).expect("write");
         let log = dir.join(format!("{name}.mcap"));
-        let out = smcplan(
-            &[
+        let out = smcplan_in(
+            [
                 "run",
                 s.world.to_str().expect("utf-8"),
                 "--plan",
@@ -417,8 +332,8 @@ fn run_refuses_a_plan_of_another_world_and_writes_nothing() {
             ],
             dir,
         );
-        let stderr = text(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        let stderr = &out.stderr;
+        assert_eq!(out.code, Some(2), "{name}: {stderr}");
         assert!(stderr.contains(expected), "{name}: {stderr}");
         assert!(!log.exists(), "{name}: a log was written");
     }
@@ -431,14 +346,14 @@ fn run_takes_the_json_of_plan_out() {
     let dir = s.dir.path();
     let report = dir.join("report.json");
     let world = s.world.to_str().expect("utf-8");
-    let planned = smcplan(
-        &["plan", world, "--out", report.to_str().expect("utf-8")],
+    let planned = smcplan_in(
+        ["plan", world, "--out", report.to_str().expect("utf-8")],
         dir,
     );
-    assert_eq!(planned.status.code(), Some(0), "{}", text(&planned.stderr));
+    assert_eq!(planned.code, Some(0), "{}", planned.stderr);
     let log = dir.join("planned.mcap");
-    let out = smcplan(
-        &[
+    let out = smcplan_in(
+        [
             "run",
             world,
             "--plan",
@@ -448,9 +363,9 @@ fn run_takes_the_json_of_plan_out() {
         ],
         dir,
     );
-    let code = out.status.code();
-    assert!(code == Some(0) || code == Some(1), "{}", text(&out.stderr));
-    let check = smcplan(&["check", log.to_str().expect("utf-8")], dir);
-    assert_eq!(check.status.code(), code);
-    assert!(text(&check.stdout).contains("the same verdict as recorded"));
+    let code = out.code;
+    assert!(code == Some(0) || code == Some(1), "{}", out.stderr);
+    let check = smcplan_in(["check", log.to_str().expect("utf-8")], dir);
+    assert_eq!(check.code, code);
+    assert!(check.stdout.contains("the same verdict as recorded"));
 }

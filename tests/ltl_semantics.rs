@@ -1,7 +1,11 @@
 //! The mission language: parser (precedence, desugaring, errors, the paper's
 //! formulas, printing round trip) and the direct LTL semantics on lassos,
-//! checked against an independent brute-force oracle.
+//! checked against the tests' own oracle (`common::oracle`), which is
+//! checked here by hand too.
 
+mod common;
+
+use common::oracle::{formula_holds, Ltl};
 use proptest::prelude::*;
 use smcplan::ltl::{
     holds_for_every_completion, holds_on_lasso, parse, AreaRef, Atom, Cmp, Formula, LtlError,
@@ -615,6 +619,48 @@ fn the_atom_callback_stays_in_range() {
     }
 }
 
+/// The oracle on words written by hand, with `F` and `G` as its own
+/// operators.
+#[test]
+fn the_oracle_itself() {
+    // This file's own `holds` reads words written as text.
+    use common::oracle::holds;
+    let a = || Box::new(Ltl::Atom(0));
+    let word = |on: &[bool]| on.iter().map(|&x| vec![x]).collect::<Vec<_>>();
+    let fa = Ltl::Eventually(a());
+    let ga = Ltl::Always(a());
+    let gfa = Ltl::Always(Box::new(Ltl::Eventually(a())));
+    assert!(holds(&fa, &word(&[false, true]), None));
+    assert!(!holds(&fa, &word(&[false, false]), Some(0)));
+    assert!(!holds(&ga, &word(&[true, true]), None), "G needs a loop");
+    assert!(holds(&ga, &word(&[true, true]), Some(1)));
+    assert!(!holds(&ga, &word(&[false, true]), Some(1)));
+    assert!(holds(&gfa, &word(&[false, true, false]), Some(1)));
+    assert!(!holds(&gfa, &word(&[true, false, false]), Some(1)));
+    let xa = Ltl::Next(a());
+    assert!(!holds(&xa, &word(&[true]), None), "X fails at the end");
+    assert!(!holds(
+        &Ltl::Not(Box::new(xa.clone())),
+        &word(&[true]),
+        None
+    ));
+    assert!(holds(&xa, &word(&[true]), Some(0)));
+    let not_f = Ltl::Not(Box::new(fa));
+    assert!(holds(&not_f, &word(&[false, false]), Some(1)));
+    assert!(!holds(&not_f, &word(&[false, false]), None));
+    // a U b and !a R !b
+    let b = || Box::new(Ltl::Atom(1));
+    let u = Ltl::Until(a(), b());
+    let two = |w: &[(bool, bool)]| w.iter().map(|&(x, y)| vec![x, y]).collect::<Vec<_>>();
+    assert!(holds(&u, &two(&[(true, false), (false, true)]), None));
+    assert!(!holds(&u, &two(&[(true, false), (false, false)]), Some(0)));
+    assert!(!holds(&u, &two(&[(true, false), (true, false)]), Some(1)));
+    let r = Ltl::Release(a(), b());
+    assert!(holds(&r, &two(&[(false, true), (false, true)]), Some(1)));
+    assert!(holds(&r, &two(&[(false, true), (true, true)]), None));
+    assert!(!holds(&r, &two(&[(false, true), (false, true)]), None));
+}
+
 // ---------------------------------------------------------------- random formulas
 
 fn arb_area() -> impl Strategy<Value = AreaRef> {
@@ -731,113 +777,15 @@ impl Lasso {
         holds_on_lasso(f, self.len, self.loop_start, &mut |t, a| self.atom(t, a))
     }
 
-    /// The successor of position `t` on the lasso, if any.
-    fn succ(&self, t: usize) -> Option<usize> {
-        if t + 1 < self.len {
-            Some(t + 1)
-        } else {
-            self.loop_start
-        }
-    }
-
-    // --- the oracle: plain recursive definitions, no fixpoints, no NNF.
-
-    /// Standard LTL semantics on the infinite word, at (the class of)
-    /// position `t`. A subformula's truth depends only on the class of a
-    /// position, and within `len` steps from `t` the path visits every class
-    /// it will ever visit, so the first witness for `U` (or counterexample
-    /// for `R`), if there is any, lies within `len` steps.
-    fn oracle_loop(&self, f: &Formula, t: usize) -> bool {
-        let succ = |t: usize| {
-            self.succ(t)
-                .expect("a loop: every position has a successor")
-        };
-        match f {
-            Formula::True => true,
-            Formula::False => false,
-            Formula::Atom(a) => self.atom(t, a),
-            Formula::Not(x) => !self.oracle_loop(x, t),
-            Formula::And(x, y) => self.oracle_loop(x, t) && self.oracle_loop(y, t),
-            Formula::Or(x, y) => self.oracle_loop(x, t) || self.oracle_loop(y, t),
-            Formula::Next(x) => self.oracle_loop(x, succ(t)),
-            Formula::Until(x, y) => {
-                let mut j = t;
-                for _ in 0..self.len {
-                    if self.oracle_loop(y, j) {
-                        return true;
-                    }
-                    if !self.oracle_loop(x, j) {
-                        return false;
-                    }
-                    j = succ(j);
-                }
-                false
-            }
-            Formula::Release(x, y) => {
-                let mut j = t;
-                for _ in 0..self.len {
-                    if !self.oracle_loop(y, j) {
-                        return false;
-                    }
-                    if self.oracle_loop(x, j) {
-                        return true;
-                    }
-                    j = succ(j);
-                }
-                true
-            }
-        }
-    }
-
-    /// Bounded semantics without a loop (Biere et al.), written on the
-    /// formula with a polarity instead of an NNF: `positive == false` means
-    /// the negation of `f`, whose NNF swaps `&`/`|` and `U`/`R`.
-    fn oracle_bounded(&self, f: &Formula, t: usize, positive: bool) -> bool {
-        let len = self.len;
-        // f U g at t: some j in t..len with g at j, f on t..j.
-        let until = |x: &Formula, y: &Formula| {
-            (t..len).any(|j| {
-                self.oracle_bounded(y, j, positive)
-                    && (t..j).all(|n| self.oracle_bounded(x, n, positive))
-            })
-        };
-        // f R g at t: some j in t..len with f at j, g on t..=j.
-        let release = |x: &Formula, y: &Formula| {
-            (t..len).any(|j| {
-                self.oracle_bounded(x, j, positive)
-                    && (t..=j).all(|n| self.oracle_bounded(y, n, positive))
-            })
-        };
-        match f {
-            Formula::True => positive,
-            Formula::False => !positive,
-            Formula::Atom(a) => self.atom(t, a) == positive,
-            Formula::Not(x) => self.oracle_bounded(x, t, !positive),
-            Formula::And(x, y) | Formula::Or(x, y) => {
-                let conjunction = matches!(f, Formula::And(..)) == positive;
-                let (x, y) = (
-                    self.oracle_bounded(x, t, positive),
-                    self.oracle_bounded(y, t, positive),
-                );
-                if conjunction {
-                    x && y
-                } else {
-                    x || y
-                }
-            }
-            Formula::Next(x) => t + 1 < len && self.oracle_bounded(x, t + 1, positive),
-            Formula::Until(x, y) if positive => until(x, y),
-            Formula::Until(x, y) => release(x, y),
-            Formula::Release(x, y) if positive => release(x, y),
-            Formula::Release(x, y) => until(x, y),
-        }
-    }
-
+    /// The tests' own oracle on this lasso.
     fn oracle(&self, f: &Formula) -> bool {
-        match self.loop_start {
-            Some(_) => self.oracle_loop(f, 0),
-            None => self.oracle_bounded(f, 0, true),
-        }
+        let slot = |area: AreaRef| match area {
+            AreaRef::Region(i) => i,
+            AreaRef::Obstacle(_) => 3,
+        };
+        formula_holds(f, self.len, self.loop_start, |robot, t, area| {
+            self.inside[t][robot][slot(area)]
+        })
     }
 }
 

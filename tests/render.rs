@@ -6,26 +6,24 @@
 mod common;
 
 use common::files_in;
+use common::run::smcplan;
+use common::worlds::shipped;
 use smcplan::log::{write_run, Log, Run};
 use smcplan::render::{render_log, robot_colour, RenderOptions};
 use smcplan::{execute, verdict, PlanOptions, SimOptions, World};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// The shipped two-robot crossing world (plans in a few seconds).
 const WORLD: &str = "cross-2";
-
-fn world_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("worlds/{name}.toml"))
-}
 
 /// The log of a run of [`WORLD`], made once per test process (plan →
 /// execute → write the log) and shared by the tests.
 fn log_path() -> &'static Path {
     static LOG: OnceLock<PathBuf> = OnceLock::new();
     LOG.get_or_init(|| {
-        let world = World::from_file(world_path(WORLD)).expect("the shipped world loads");
+        let world =
+            World::from_file(shipped(&format!("{WORLD}.toml"))).expect("the shipped world loads");
         let plan = smcplan::plan(&world, &PlanOptions::default())
             .expect("planning works")
             .expect_sat()
@@ -45,17 +43,6 @@ fn log_path() -> &'static Path {
         write_run(&run, Some(&path), None).expect("the log is written");
         path
     })
-}
-
-fn smcplan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_smcplan"))
-        .args(args)
-        .output()
-        .expect("smcplan runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
 }
 
 fn hex(c: [u8; 3]) -> String {
@@ -108,21 +95,18 @@ fn the_svg_names_every_region_and_draws_one_executed_path_per_robot() {
     let log = log_path();
     let dir = tempfile::tempdir().expect("temporary directory");
     let out = dir.path().join("figure.svg");
-    let o = smcplan(&[
+    let o = smcplan([
         "render",
         log.to_str().expect("utf-8 path"),
         "-o",
         out.to_str().expect("utf-8 path"),
     ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    assert!(
-        text(&o.stdout).contains("figure.svg"),
-        "{}",
-        text(&o.stdout)
-    );
+    assert!(o.code == Some(0), "{}", o.stderr);
+    assert!(o.stdout.contains("figure.svg"), "{}", o.stdout);
     let svg = std::fs::read_to_string(&out).expect("the figure is written");
     let facts = parse_svg(&svg);
-    let world = World::from_file(world_path(WORLD)).expect("the shipped world loads");
+    let world =
+        World::from_file(shipped(&format!("{WORLD}.toml"))).expect("the shipped world loads");
     assert!(!world.regions.is_empty());
     for region in &world.regions {
         assert!(
@@ -198,7 +182,7 @@ fn per_robot_draws_one_panel_per_robot_with_its_own_path() {
 fn the_png_is_a_valid_png_of_the_requested_size() {
     let dir = tempfile::tempdir().expect("temporary directory");
     let out = dir.path().join("figure.png");
-    let o = smcplan(&[
+    let o = smcplan([
         "render",
         log_path().to_str().expect("utf-8 path"),
         "-o",
@@ -209,8 +193,8 @@ fn the_png_is_a_valid_png_of_the_requested_size() {
         "480",
         "--json",
     ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert!(o.code == Some(0), "{}", o.stderr);
+    let json: serde_json::Value = serde_json::from_str(&o.stdout).expect("one JSON object");
     assert_eq!(json["format"], "png");
     assert_eq!(json["robots"], 2);
     assert_eq!(json["output"], out.to_str().expect("utf-8 path"));
@@ -237,17 +221,17 @@ fn the_png_is_a_valid_png_of_the_requested_size() {
 fn run_svg_writes_the_figure_next_to_the_log() {
     let dir = tempfile::tempdir().expect("temporary directory");
     let log = dir.path().join("visit.mcap");
-    let o = smcplan(&[
+    let o = smcplan([
         "run",
-        world_path("fig1-visit-1").to_str().expect("utf-8 path"),
+        shipped("fig1-visit-1.toml").to_str().expect("utf-8 path"),
         "--log",
         log.to_str().expect("utf-8 path"),
         "--svg",
         "--json",
     ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(o.code == Some(0), "{}", o.stderr);
     let figure = dir.path().join("visit.svg");
-    let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    let json: serde_json::Value = serde_json::from_str(&o.stdout).expect("one JSON object");
     assert_eq!(json["figure"], figure.to_str().expect("utf-8 path"));
     let facts = parse_svg(&std::fs::read_to_string(&figure).expect("the figure is written"));
     for name in ["p1", "p2", "p3", "goal"] {
@@ -260,14 +244,14 @@ fn run_svg_writes_the_figure_next_to_the_log() {
 fn an_unknown_extension_exits_2_names_the_fix_and_writes_nothing() {
     let dir = tempfile::tempdir().expect("temporary directory");
     let out = dir.path().join("figure.jpg");
-    let o = smcplan(&[
+    let o = smcplan([
         "render",
         log_path().to_str().expect("utf-8 path"),
         "-o",
         out.to_str().expect("utf-8 path"),
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
-    let err = text(&o.stderr);
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
+    let err = &o.stderr;
     assert!(
         err.contains("figure.jpg") && err.contains(".svg") && err.contains(".png"),
         "{err}"
@@ -280,28 +264,24 @@ fn a_missing_or_foreign_log_exits_2_and_writes_nothing() {
     let dir = tempfile::tempdir().expect("temporary directory");
     let out = dir.path().join("figure.svg");
     let missing = dir.path().join("no-such-log.mcap");
-    let o = smcplan(&[
+    let o = smcplan([
         "render",
         missing.to_str().expect("utf-8 path"),
         "-o",
         out.to_str().expect("utf-8 path"),
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
-    assert!(
-        text(&o.stderr).contains("no-such-log.mcap"),
-        "{}",
-        text(&o.stderr)
-    );
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
+    assert!(o.stderr.contains("no-such-log.mcap"), "{}", o.stderr);
     let foreign = dir.path().join("notes.mcap");
     std::fs::write(&foreign, "not a log\n").expect("write a text file");
-    let o = smcplan(&[
+    let o = smcplan([
         "render",
         foreign.to_str().expect("utf-8 path"),
         "-o",
         out.to_str().expect("utf-8 path"),
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
-    let err = text(&o.stderr);
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
+    let err = &o.stderr;
     assert!(
         err.contains("notes.mcap") && err.contains("not an MCAP file"),
         "{err}"
@@ -313,7 +293,7 @@ fn a_missing_or_foreign_log_exits_2_and_writes_nothing() {
 fn a_size_out_of_range_exits_2_and_writes_nothing() {
     let dir = tempfile::tempdir().expect("temporary directory");
     let out = dir.path().join("figure.png");
-    let o = smcplan(&[
+    let o = smcplan([
         "render",
         log_path().to_str().expect("utf-8 path"),
         "-o",
@@ -321,8 +301,8 @@ fn a_size_out_of_range_exits_2_and_writes_nothing() {
         "--width",
         "20",
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
-    assert!(text(&o.stderr).contains("width 20"), "{}", text(&o.stderr));
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
+    assert!(o.stderr.contains("width 20"), "{}", o.stderr);
     assert!(files_in(dir.path()).is_empty());
 }
 
@@ -331,8 +311,8 @@ fn without_output_the_figure_goes_beside_the_log() {
     let dir = tempfile::tempdir().expect("temporary directory");
     let log = dir.path().join("copy.mcap");
     std::fs::copy(log_path(), &log).expect("copy the log");
-    let o = smcplan(&["render", log.to_str().expect("utf-8 path"), "--cells"]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = smcplan(["render", log.to_str().expect("utf-8 path"), "--cells"]);
+    assert!(o.code == Some(0), "{}", o.stderr);
     assert_eq!(
         files_in(dir.path()),
         vec!["copy.mcap".to_string(), "copy.svg".to_string()]

@@ -5,114 +5,38 @@
 //! yielding its completed chunks.
 
 mod common;
-use common::robot_plan;
+use common::run::smcplan_in;
+use common::worlds::{corner_setup, Corner, Setup};
 use foxglove::schemas::{log::Level, FrameTransform, Log as FoxLog, SceneUpdate};
 use prost::Message as _;
 use smcplan::log::record::display_stride;
 use smcplan::log::writer::{ChannelSpec, LogWriter, Sink, CHUNK_SECONDS};
 use smcplan::log::{Log, TopicDoc, TOPICS};
-use smcplan::{Plan, World};
+use smcplan::World;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
 
-/// A block in the south-west, a goal in the north-east, a named proposition.
-const WORLD: &str = r#"# A corner world for the scene tests.
-[workspace]
-bounds = [0, 3, 0, 3]
-
-[[obstacle]]
-name = "block"
-box = [1, 2, 0, 2]
-
-[[region]]
-name = "goal"
-box = [2, 3, 2.5, 3]
-
-[[region]]
-name = "home"
-box = [0, 1, 1, 2]
-
-[[robot]]
-name = "r1"
-start = [0.5, 1.5]
-dynamics = { integrators = 1, dt = 0.5 }
-u_max = 2.0
-x_max = 1.0
-
-[[robot]]
-name = "r2"
-start = [2.5, 0.5]
-dynamics = { integrators = 1, dt = 0.5 }
-u_max = 2.0
-x_max = 1.0
-
-[mission]
-epsilon = 0.2
-formula = "F (r1 in goal) & G !(r2 in goal) & G (someone_home | !someone_home)"
+/// The corner world with a second robot and a proposition over a second
+/// region, `home`.
+fn setup() -> Setup {
+    corner_setup(
+        &Corner {
+            home: true,
+            r2: true,
+            mission: r#"formula = "F (r1 in goal) & G !(r2 in goal) & G (someone_home | !someone_home)"
 
 [mission.propositions]
-someone_home = "r1 in home | r2 in home"
-"#;
-
-struct Setup {
-    dir: tempfile::TempDir,
-    world: PathBuf,
-    plan: PathBuf,
+someone_home = "r1 in home | r2 in home""#,
+        }
+        .text(),
+    )
 }
 
-fn setup() -> Setup {
-    let dir = tempfile::tempdir().expect("temporary directory");
-    let world_path = dir.path().join("corner.toml");
-    std::fs::write(&world_path, WORLD).expect("write world");
-    let world = World::from_file(&world_path).expect("world loads");
-    let r1 = robot_plan(
-        &world,
-        0,
-        &[[0.5, 1.5], [0.5, 2.3], [1.5, 2.6], [2.4, 2.75]],
-    );
-    let r2 = robot_plan(&world, 1, &[[2.5, 0.5]; 4]);
-    let plan = Plan {
-        horizon: 4,
-        loop_start: Some(4),
-        dt: 0.5,
-        robots: vec![r1, r2],
-    };
-    smcplan::plan::verify(&world, &plan).expect("a valid plan");
-    let plan_path = dir.path().join("plan.json");
-    std::fs::write(&plan_path, serde_json::to_string(&plan).expect("json")).expect("write plan");
-    Setup {
-        dir,
-        world: world_path,
-        plan: plan_path,
-    }
-}
-
-fn smcplan(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_smcplan"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("smcplan runs")
-}
-
+/// `run --plan … --log NAME EXTRA…` in the setup's folder, which must end
+/// with a verdict (exit code 0 or 1); the log's path.
 fn run_logged(s: &Setup, name: &str, extra: &[&str]) -> PathBuf {
-    let log = s.dir.path().join(name);
-    let mut args = vec![
-        "run",
-        s.world.to_str().expect("utf-8 path"),
-        "--plan",
-        s.plan.to_str().expect("utf-8 path"),
-        "--log",
-        log.to_str().expect("utf-8 path"),
-    ];
-    args.extend_from_slice(extra);
-    let out = smcplan(&args, s.dir.path());
-    assert!(
-        matches!(out.status.code(), Some(0 | 1)),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (out, log) = s.run_logged(name, extra);
+    assert!(matches!(out.code, Some(0 | 1)), "{}", out.stderr);
     log
 }
 
@@ -399,8 +323,8 @@ fn every_message_decodes_and_the_channels_are_as_documented() {
 fn a_planned_run_logs_the_solver_progress() {
     let s = setup();
     let path = s.dir.path().join("planned.mcap");
-    let out = smcplan(
-        &[
+    let out = smcplan_in(
+        [
             "run",
             s.world.to_str().expect("utf-8"),
             "--log",
@@ -408,11 +332,7 @@ fn a_planned_run_logs_the_solver_progress() {
         ],
         s.dir.path(),
     );
-    assert!(
-        matches!(out.status.code(), Some(0 | 1)),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(matches!(out.code, Some(0 | 1)), "{}", out.stderr);
     let bytes = std::fs::read(&path).expect("the log");
     let messages = decode_all(&bytes);
     let solver: Vec<(u64, FoxLog)> = messages["/log"]

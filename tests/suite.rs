@@ -5,34 +5,14 @@
 //! with the right counts; bad arguments give exit code 2; one world's
 //! timeout is that world's failure only.
 
+mod common;
+
+use common::run::smcplan;
+use common::worlds::shipped;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const EXPECT_DIR: &str = "tests/worlds/expect";
-
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn smcplan<I, S>(args: I) -> Run
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<std::ffi::OsStr>,
-{
-    let output = Command::new(env!("CARGO_BIN_EXE_smcplan"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the smcplan binary runs");
-    Run {
-        code: output.status.code().expect("exited normally"),
-        stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
-    }
-}
 
 fn world_text(name: &str) -> String {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -72,7 +52,7 @@ fn line_for<'a>(stdout: &'a str, name: &str) -> &'a str {
 #[test]
 fn the_expect_folder_passes() {
     let run = smcplan(["test", EXPECT_DIR]);
-    assert_eq!(run.code, 0, "{}\n{}", run.stdout, run.stderr);
+    assert_eq!(run.code, Some(0), "{}\n{}", run.stdout, run.stderr);
     for name in [
         "reach-strip.toml",
         "walled-goal.toml",
@@ -93,7 +73,7 @@ fn the_expect_folder_passes() {
     );
     // The same with one job: the lines come in file order either way.
     let one = smcplan(["test", EXPECT_DIR, "--jobs", "1"]);
-    assert_eq!(one.code, 0, "{}", one.stdout);
+    assert_eq!(one.code, Some(0), "{}", one.stdout);
     let names = |s: &str| -> Vec<String> {
         s.lines()
             .filter_map(|l| l.split_whitespace().nth(1).map(str::to_string))
@@ -124,7 +104,7 @@ fn flipped_expectations_fail_with_the_world_and_the_expectation() {
         ("two-robots-swap.toml", world_text("two-robots-swap.toml")),
     ]);
     let run = smcplan([Path::new("test"), dir.path()]);
-    assert_eq!(run.code, 1, "{}\n{}", run.stdout, run.stderr);
+    assert_eq!(run.code, Some(1), "{}\n{}", run.stdout, run.stderr);
     let line = line_for(&run.stdout, "reach-strip.toml");
     assert!(line.starts_with("FAIL "), "{line}");
     assert!(line.contains("expected unsat, got sat at L = "), "{line}");
@@ -163,7 +143,7 @@ fn files_can_be_named_one_by_one_and_bad_expectations_are_failures() {
         Path::new(EXPECT_DIR).join("reach-strip.toml"),
         dir.path().join("typo.toml"),
     ]);
-    assert_eq!(run.code, 1, "{}", run.stdout);
+    assert_eq!(run.code, Some(1), "{}", run.stdout);
     assert!(line_for(&run.stdout, "reach-strip.toml").starts_with("PASS "));
     let line = line_for(&run.stdout, "typo.toml");
     assert!(line.starts_with("FAIL "), "{line}");
@@ -173,7 +153,7 @@ fn files_can_be_named_one_by_one_and_bad_expectations_are_failures() {
 #[test]
 fn a_timeout_is_that_worlds_failure_only() {
     // fig1-team-4 cannot be solved in 50 ms; its own planner.timeout_s stops it.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/fig1-team-4.toml");
+    let path = shipped("fig1-team-4.toml");
     let mut table: toml::Table = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let planner = table
         .entry("planner")
@@ -186,7 +166,7 @@ fn a_timeout_is_that_worlds_failure_only() {
         ("reach-strip.toml", world_text("reach-strip.toml")),
     ]);
     let run = smcplan([Path::new("test"), dir.path()]);
-    assert_eq!(run.code, 1, "{}\n{}", run.stdout, run.stderr);
+    assert_eq!(run.code, Some(1), "{}\n{}", run.stdout, run.stderr);
     let line = line_for(&run.stdout, "slow.toml");
     assert!(line.starts_with("FAIL "), "{line}");
     assert!(line.contains("expected sat, got unknown"), "{line}");
@@ -196,16 +176,16 @@ fn a_timeout_is_that_worlds_failure_only() {
 #[test]
 fn bad_arguments_exit_2() {
     let run = smcplan(["test", "tests/worlds/no-such-folder"]);
-    assert_eq!(run.code, 2, "{}", run.stdout);
+    assert_eq!(run.code, Some(2), "{}", run.stdout);
     assert!(run.stderr.contains("no-such-folder"), "{}", run.stderr);
     let empty = tempfile::tempdir().unwrap();
     let run = smcplan([Path::new("test"), empty.path()]);
-    assert_eq!(run.code, 2, "{}", run.stdout);
+    assert_eq!(run.code, Some(2), "{}", run.stdout);
     assert!(run.stderr.contains("no world files"), "{}", run.stderr);
     let run = smcplan(["test", EXPECT_DIR, "--jobs", "0"]);
-    assert_eq!(run.code, 2, "{}", run.stdout);
+    assert_eq!(run.code, Some(2), "{}", run.stdout);
     let run = smcplan(["test"]);
-    assert_eq!(run.code, 2, "{}", run.stdout);
+    assert_eq!(run.code, Some(2), "{}", run.stdout);
 }
 
 #[test]
@@ -227,7 +207,7 @@ fn the_junit_report_is_well_formed_with_the_right_counts() {
     let report = dir.path().join("out/report.xml");
     std::fs::create_dir(dir.path().join("out")).unwrap();
     let run = smcplan([Path::new("test"), dir.path(), Path::new("--junit"), &report]);
-    assert_eq!(run.code, 1, "{}\n{}", run.stdout, run.stderr);
+    assert_eq!(run.code, Some(1), "{}\n{}", run.stdout, run.stderr);
     let xml = std::fs::read_to_string(&report).expect("the report is written");
     let elements = parse_xml(&xml).unwrap_or_else(|e| panic!("not well-formed: {e}\n{xml}"));
     let suites: Vec<_> = elements.iter().filter(|e| e.name == "testsuite").collect();
@@ -262,7 +242,7 @@ fn the_junit_report_is_well_formed_with_the_right_counts() {
         Path::new("--junit"),
         &report,
     ]);
-    assert_eq!(run.code, 0, "{}", run.stdout);
+    assert_eq!(run.code, Some(0), "{}", run.stdout);
     let xml = std::fs::read_to_string(&report).unwrap();
     let elements = parse_xml(&xml).unwrap_or_else(|e| panic!("not well-formed: {e}\n{xml}"));
     let suite = elements.iter().find(|e| e.name == "testsuite").unwrap();
@@ -424,7 +404,7 @@ fn the_shipped_worlds_pass() {
     // Every shipped world plans, runs and meets its expectation (unsat-walled
     // expects unsat through its `[expect]` table; the others the default).
     let run = smcplan(["test", "worlds"]);
-    assert_eq!(run.code, 0, "{}\n{}", run.stdout, run.stderr);
+    assert_eq!(run.code, Some(0), "{}\n{}", run.stdout, run.stderr);
     let summary = run.stdout.lines().last().expect("a summary");
     assert!(
         summary.starts_with("ok: 9 worlds, 9 passed, 0 failed"),

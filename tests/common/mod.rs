@@ -1,8 +1,15 @@
 //! Helpers shared by the integration tests (each test file that needs them
-//! says `mod common;`).
+//! says `mod common;`): running the binary ([`run`]), the world texts more
+//! than one file writes ([`worlds`]), the tests' own LTL oracle
+//! ([`oracle`]), hand-made plans and folder listings.
 
-// Each test crate compiles this module and uses only part of it.
+// Each test file is its own crate and uses only part of these helpers, so
+// what one file leaves unused is not dead.
 #![allow(dead_code)]
+
+pub mod oracle;
+pub mod run;
+pub mod worlds;
 
 use smcplan::plan::RobotPlan;
 use smcplan::World;
