@@ -12,7 +12,7 @@ use common::run::smcplan;
 use common::worlds::shipped;
 use serde_json::Value;
 
-/// Every field of a row, as documented in the README ("Speed").
+/// Every field of a row, as documented in docs/benchmarks.md ("Columns").
 const FIELDS: [&str; 30] = [
     "instance",
     "table",
@@ -45,6 +45,22 @@ const FIELDS: [&str; 30] = [
     "paper_timeout",
     "speedup_vs_paper",
 ];
+
+#[test]
+fn the_benchmarks_page_documents_every_field() {
+    let page = include_str!("../docs/benchmarks.md");
+    let start = page.find("## Columns").expect("a Columns section");
+    let end = page[start + 3..]
+        .find("\n## ")
+        .map_or(page.len(), |e| start + 3 + e);
+    let section = &page[start..end];
+    for field in FIELDS {
+        assert!(
+            section.contains(&format!("`{field}`")),
+            "docs/benchmarks.md's Columns do not name `{field}`"
+        );
+    }
+}
 
 /// Runs `smcplan bench ARGS --timeout 20 --repeat 1 --dwell 4 --json` and
 /// returns its rows (stdout) and its stderr, which holds the summaries.

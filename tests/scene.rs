@@ -1,6 +1,6 @@
 //! The Foxglove scene of a run log: every message of every channel decoded
 //! (protobuf with the foxglove crate's types, JSON validated against the
-//! channel's JSON Schema), the channels as the README's table and
+//! channel's JSON Schema), the channels as the tables of the README and docs/logs.md and
 //! `smcplan::log::TOPICS` say, and a log cut at half its length still
 //! yielding its completed chunks.
 
@@ -40,13 +40,11 @@ fn run_logged(s: &Setup, name: &str, extra: &[&str]) -> PathBuf {
     log
 }
 
-/// The channel table of the README's "Simulation and logs" section.
-fn readme_table() -> Vec<TopicDoc> {
-    let readme = include_str!("../README.md");
+/// The channel table of a page: its rows that start with a topic.
+fn channel_table(page: &str) -> Vec<TopicDoc> {
     let cell = |s: &str| s.trim().trim_matches('`').to_string();
     let leak = |s: String| -> &'static str { Box::leak(s.into_boxed_str()) };
-    readme
-        .lines()
+    page.lines()
         .filter(|l| l.starts_with("| `/"))
         .map(|l| {
             let cells: Vec<String> = l.trim_matches('|').split('|').map(cell).collect();
@@ -62,8 +60,17 @@ fn readme_table() -> Vec<TopicDoc> {
 }
 
 #[test]
-fn the_readme_lists_the_channels_of_topics() {
-    assert_eq!(readme_table(), TOPICS.to_vec());
+fn the_readme_and_the_logs_page_list_the_channels_of_topics() {
+    assert_eq!(
+        channel_table(include_str!("../README.md")),
+        TOPICS.to_vec(),
+        "README.md"
+    );
+    assert_eq!(
+        channel_table(include_str!("../docs/logs.md")),
+        TOPICS.to_vec(),
+        "docs/logs.md"
+    );
 }
 
 /// Which documented row a topic belongs to.
