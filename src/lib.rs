@@ -10,7 +10,10 @@
 //! plan executed in rigid-body physics, every physics step checked) →
 //! [`verdict`](mod@verdict) (ψ and the safety facts on the executed run) →
 //! [`log`] (MCAP run logs, read back by [`Log`]) → [`render`] (figures of a
-//! run, as in the paper's Figs. 1–3).
+//! run, as in the paper's Figs. 1–3). Beside them: [`report`] (the JSON
+//! answer of `plan --json`), [`output`] (the one atomic writer every output
+//! goes through) and [`palette`] (colours shared by the figures and the
+//! Foxglove scene).
 //!
 //! # In a test suite
 //!
