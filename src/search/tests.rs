@@ -1,6 +1,7 @@
 //! Unit tests of the search's inner steps that the worlds in `tests/` do
-//! not reach one at a time: the separation hints, asking with them, and the
-//! memory of a pair's feasible program.
+//! not reach one at a time: the separation hints, asking with them, the
+//! memory of a pair's feasible program, and the bound literals a lone
+//! robot's certificates are learnt over.
 
 use super::convex::{self, ConvexStats, Guard};
 use super::encode::{Encoding, SeparationHints};
@@ -154,4 +155,124 @@ fn a_clashing_hint_is_given_up_alone() {
     assert!(guards.contains(&left(1)), "{guards:?}");
     assert!(guards.contains(&left(3)), "{guards:?}");
     assert!(!guards.contains(&left(2)), "{guards:?}");
+}
+
+/// A 3 × 3 world around a central obstacle whose only ways into region c
+/// cross two cells narrower than twice the margin (cell 3, y in
+/// [1.0, 1.2], and cell 6, y in [1.8, 2.0]): their planning polygons are
+/// segments (y = 1.1 and y = 1.9), too thin to clip. `FORMULA` is replaced
+/// by each test's mission.
+const NARROW: &str = r#"
+[workspace]
+bounds = [0.0, 3.0, 0.0, 3.0]
+[[obstacle]]
+name = "o"
+box = [1.2, 1.8, 1.2, 1.8]
+[[region]]
+name = "a"
+box = [0.0, 1.0, 0.0, 1.0]
+[[region]]
+name = "b"
+box = [2.0, 3.0, 0.0, 1.0]
+[[region]]
+name = "c"
+box = [0.0, 1.0, 2.0, 3.0]
+[[region]]
+name = "d"
+box = [2.0, 3.0, 2.0, 3.0]
+[[robot]]
+name = "r1"
+start = [1.5, 0.5]
+dynamics = { integrators = 1, dt = 0.5 }
+u_max = 1.0
+x_max = 1.0
+[mission]
+epsilon = 0.2
+formula = "FORMULA"
+[planner]
+max_horizon = 14
+"#;
+
+fn narrow(formula: &str) -> World {
+    let text = NARROW.replace("FORMULA", formula);
+    World::from_toml_str(&text, "narrow.toml", "narrow").expect("the narrow world is valid")
+}
+
+/// Every cell's literal implies the bound literals that stand for it in a
+/// lone robot's programs ([`Encoding::as_bounds`]), the narrow cells'
+/// included: a certificate over those bounds must block the proposal it
+/// was learnt from, or the SAT solver proposes it again.
+#[test]
+fn a_cell_implies_the_bounds_that_stand_for_it() {
+    let world = narrow("true");
+    let mut enc = Encoding::new(&world);
+    let l = 6;
+    for h in 1..=l {
+        enc.add_horizon(h);
+    }
+    let hints = SeparationHints::new();
+    let mut narrow_bounds = 0;
+    for t in 1..=l {
+        for cell in 0..world.cells.len() {
+            let guard = Guard::InCell { robot: 0, t, cell };
+            let lit = enc.guard_literal(&guard).expect("a step of the horizon");
+            let reachable = enc.solve(l, &[lit], &hints).expect("the solver answers");
+            if reachable.is_none() {
+                continue;
+            }
+            for (bound, b) in enc.as_bounds(&[(lit, guard)]) {
+                assert!(matches!(b, Guard::Bound { .. }), "{guard:?}: {b:?}");
+                let without = enc.solve(l, &[lit, !bound], &hints);
+                assert!(
+                    without.expect("the solver answers").is_none(),
+                    "{guard:?} does not imply {b:?}"
+                );
+                narrow_bounds += usize::from(cell == 3 || cell == 6);
+            }
+        }
+    }
+    assert!(narrow_bounds > 0, "the narrow cells are reachable");
+}
+
+/// Persistence in c, and missions that amount to it or to reaching c,
+/// are planned at the shortest horizon (as an independent MILP of the
+/// same semantics finds) in a few iterations, relaxed or not; each plan
+/// passes the re-check and ψ holds on its lasso by direct semantics. They
+/// once proposed one lasso forever: its certificate named the narrow
+/// cell's planning side, a bound its cell's literal did not imply.
+#[test]
+fn persistence_behind_narrow_cells_is_planned() {
+    for (formula, horizon) in [
+        ("F G (r1 in c)", 6),
+        ("X F G (r1 in c)", 6),
+        ("F (((r1 in d) & (r1 in c)) U F (r1 in c))", 6),
+        ("G F (r1 in c)", 6),
+        (
+            "F G !(r1 in a | r1 in b | r1 in c | r1 in d) & F (r1 in c)",
+            7,
+        ),
+    ] {
+        let world = narrow(formula);
+        for no_relax in [false, true] {
+            let options = crate::PlanOptions {
+                timeout: Some(std::time::Duration::from_secs(10)),
+                no_relax,
+                ..crate::PlanOptions::default()
+            };
+            let solved = crate::plan(&world, &options).expect("the search runs");
+            let crate::Outcome::Sat(plan) = &solved.outcome else {
+                panic!("{formula} (no_relax {no_relax}): {:?}", solved.outcome);
+            };
+            assert_eq!(plan.horizon, horizon, "{formula} (no_relax {no_relax})");
+            assert!(
+                solved.stats.iterations <= 10,
+                "{formula} (no_relax {no_relax}): {} iterations",
+                solved.stats.iterations
+            );
+            if let Err(problems) = crate::plan::verify(&world, plan) {
+                panic!("{formula}: the plan fails the re-check: {problems:?}");
+            }
+            assert!(crate::plan::formula_holds(&world, plan), "{formula}");
+        }
+    }
 }

@@ -39,8 +39,9 @@ impl Bounds {
 impl Encoding<'_> {
     /// Robot i's bound literals at step t (when the world has
     /// [`Bounds::levels`]): each tighter one implies the next on its
-    /// side, each cell its own box's four, and each passage into step t
-    /// its strip's at steps t − 1 and t.
+    /// side, each cell its own box's four and the bounds that stand for it
+    /// in [`Self::as_bounds`], and each passage into step t its strip's at
+    /// steps t − 1 and t.
     pub(super) fn add_bounds(&mut self, i: usize, t: usize) {
         let world = self.world;
         if self
@@ -78,14 +79,39 @@ impl Encoding<'_> {
         }
         for j in 0..self.inner_boxes.len() {
             let (cell, b) = (self.pi[i][t][j], self.inner_boxes[j]);
-            let sides = [
+            let mut keys: Vec<(usize, usize, usize, bool, i64)> = [
                 (0, false, b[0]),
                 (0, true, b[1]),
                 (1, false, b[2]),
                 (1, true, b[3]),
-            ];
-            for (axis, upper, value) in sides {
-                let key = (i, t, axis, upper, crate::search::convex::nanometres(value));
+            ]
+            .into_iter()
+            .map(|(axis, upper, value)| {
+                (i, t, axis, upper, crate::search::convex::nanometres(value))
+            })
+            .collect();
+            // The bounds [`Self::as_bounds`] puts in the cell's place, so
+            // that a certificate of them blocks the proposal it came from.
+            // Where the planning polygon is a box, they are its box's sides;
+            // where it is too thin to clip (a cell narrower than twice the
+            // margin), the box falls back to the cell's own and only these
+            // name the rows its program has.
+            let guard = Guard::InCell {
+                robot: i,
+                t,
+                cell: j,
+            };
+            for bound in crate::search::convex::bounds_of(world, &guard).unwrap_or_default() {
+                if let Guard::Bound {
+                    axis, upper, at, ..
+                } = bound
+                {
+                    if !keys.contains(&(i, t, axis, upper, at)) {
+                        keys.push((i, t, axis, upper, at));
+                    }
+                }
+            }
+            for key in keys {
                 if let Some(&lit) = self.bounds.lits.get(&key) {
                     self.clause(&[!cell, lit]);
                 }
