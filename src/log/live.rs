@@ -11,9 +11,10 @@
 //! [`ChannelSpec::latched`]) are published again every second, so a viewer
 //! that connects late still sees them.
 
-use super::record::{record, Run};
+use super::record::record;
 use super::writer::{ChannelId, ChannelSpec, Sink};
 use super::LogError;
+use super::Run;
 use foxglove::{
     ChannelBuilder, Context, PartialMetadata, RawChannel, Schema, WebSocketServer,
     WebSocketServerHandle,
