@@ -16,6 +16,9 @@
 //!   the channel groups);
 //! - `read`: [`Log`], which reads a log back and recomputes its verdict from
 //!   the file alone;
+//! - `scan`: the one pass over a log's records that `read` makes, guarded
+//!   against damaged files (lengths bounded by [`RECORD_LIMIT`], every CRC
+//!   checked);
 //! - `live` (cargo feature `live`): the same channels over the Foxglove
 //!   WebSocket protocol, paced to real time.
 
@@ -25,11 +28,13 @@ pub mod live;
 pub mod plot;
 mod read;
 pub mod record;
+mod scan;
 pub mod scene;
 pub mod writer;
 
 pub use read::{ChannelInfo, Log};
 pub use record::write_run;
+pub use scan::RECORD_LIMIT;
 
 /// One channel (or one family of channels) of a run log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

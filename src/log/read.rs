@@ -1,14 +1,12 @@
 //! Reading a run's log back, and recomputing its verdict from the file alone.
 
 use super::record::state_topic;
+use super::scan::{scan, Item};
 use super::{LogError, PLAN_ATTACHMENT, RUN_METADATA, VERDICT_METADATA, WORLD_ATTACHMENT};
 use crate::plan::Plan;
 use crate::sim::{Execution, Frame, RobotTrace, SimOptions};
 use crate::verdict::{verdict, Verdict};
 use crate::world::World;
-use mcap::read::LinearReader;
-use mcap::records::Record;
-use mcap::MessageStream;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -60,7 +58,9 @@ impl Log {
         Log::from_bytes(&path, &bytes)
     }
 
-    /// Reads a log from its bytes; `path` names it in errors.
+    /// Reads a log from its bytes; `path` names it in errors. The bytes may
+    /// come from another machine and be damaged anywhere: that is an error
+    /// (see module `scan`), never a panic or an unbounded allocation.
     pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Log, LogError> {
         let path = path.to_path_buf();
         if !bytes.starts_with(mcap::MAGIC) {
@@ -76,51 +76,56 @@ impl Log {
         mcap::read::footer(bytes).map_err(corrupt)?;
         let mut attachments: BTreeMap<String, Vec<u8>> = BTreeMap::new();
         let mut metadata: BTreeMap<String, BTreeMap<String, String>> = BTreeMap::new();
-        for record in LinearReader::new(bytes).map_err(corrupt)? {
-            match record.map_err(corrupt)? {
-                Record::Attachment { header, data, .. } => {
-                    attachments.insert(header.name, data.into_owned());
-                }
-                Record::Metadata(m) => {
-                    metadata.insert(m.name, m.metadata);
-                }
-                _ => {}
-            }
-        }
         let mut channels: BTreeMap<String, ChannelInfo> = BTreeMap::new();
         let mut states: BTreeMap<String, Vec<Frame>> = BTreeMap::new();
-        for message in MessageStream::new(bytes).map_err(corrupt)? {
-            let message = message.map_err(corrupt)?;
-            let ch = &message.channel;
-            let info = channels
-                .entry(ch.topic.clone())
-                .or_insert_with(|| ChannelInfo {
-                    topic: ch.topic.clone(),
-                    schema_name: ch.schema.as_ref().map_or(String::new(), |s| s.name.clone()),
-                    schema_encoding: ch
-                        .schema
-                        .as_ref()
-                        .map_or(String::new(), |s| s.encoding.clone()),
-                    message_encoding: ch.message_encoding.clone(),
-                    messages: 0,
-                });
-            info.messages += 1;
-            if let Some(robot) = ch
-                .topic
-                .strip_prefix("/robots/")
-                .and_then(|r| r.strip_suffix("/state"))
-            {
-                let frame: Frame =
-                    serde_json::from_slice(&message.data).map_err(|e| LogError::Corrupt {
-                        path: path.clone(),
-                        message: format!(
-                            "message {} on {} is not a robot state: {e}",
-                            message.sequence, ch.topic
-                        ),
-                    })?;
-                states.entry(robot.to_string()).or_default().push(frame);
+        scan(&path, bytes, |item| {
+            match item {
+                Item::Attachment { name, data } => {
+                    attachments.insert(name, data.to_vec());
+                }
+                Item::Metadata(m) => {
+                    metadata.insert(m.name, m.metadata);
+                }
+                Item::Message {
+                    channel: ch,
+                    sequence,
+                    data,
+                } => {
+                    let info = channels
+                        .entry(ch.topic.clone())
+                        .or_insert_with(|| ChannelInfo {
+                            topic: ch.topic.clone(),
+                            schema_name: ch
+                                .schema
+                                .as_ref()
+                                .map_or(String::new(), |s| s.name.clone()),
+                            schema_encoding: ch
+                                .schema
+                                .as_ref()
+                                .map_or(String::new(), |s| s.encoding.clone()),
+                            message_encoding: ch.message_encoding.clone(),
+                            messages: 0,
+                        });
+                    info.messages += 1;
+                    if let Some(robot) = ch
+                        .topic
+                        .strip_prefix("/robots/")
+                        .and_then(|r| r.strip_suffix("/state"))
+                    {
+                        let frame: Frame =
+                            serde_json::from_slice(data).map_err(|e| LogError::Corrupt {
+                                path: path.clone(),
+                                message: format!(
+                                    "message {sequence} on {} is not a robot state: {e}",
+                                    ch.topic
+                                ),
+                            })?;
+                        states.entry(robot.to_string()).or_default().push(frame);
+                    }
+                }
             }
-        }
+            Ok(())
+        })?;
         let missing = |what: &str| LogError::Incomplete {
             path: path.clone(),
             message: what.to_string(),
