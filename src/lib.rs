@@ -12,8 +12,9 @@
 //! [`log`] (MCAP run logs, read back by [`Log`]) → [`render`] (figures of a
 //! run, as in the paper's Figs. 1–3). Beside them: [`report`] (the JSON
 //! answer of `plan --json`), [`output`] (the one atomic writer every output
-//! goes through) and [`palette`] (colours shared by the figures and the
-//! Foxglove scene).
+//! goes through), [`palette`] (colours shared by the figures and the
+//! Foxglove scene) and [`shard`] (a deterministic part of a campaign, a
+//! test folder or a sweep, for running it on a cluster).
 //!
 //! # In a test suite
 //!
@@ -71,6 +72,7 @@ pub mod plan;
 pub mod render;
 pub mod report;
 pub mod search;
+pub mod shard;
 pub mod sim;
 pub mod verdict;
 pub mod world;

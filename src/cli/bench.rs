@@ -20,6 +20,7 @@ mod tables;
 use crate::common::{write_output, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use indicatif::ProgressBar;
 use row::Row;
+use smcplan::shard::Shard;
 use smcplan::{LoopEnd, PlanOptions, World};
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
@@ -77,6 +78,12 @@ pub struct BenchArgs {
     /// (`worlds/*.toml`) and lanes-8 (eight robots), or the world files named.
     #[arg(long, conflicts_with_all = ["table", "filter", "list", "csv", "dwell", "loop_end", "orders", "no_relax"])]
     sim: bool,
+    /// Only shard I of N (e.g. `2/3`) of the rows that would run, for a
+    /// sweep split over several machines: the rows whose position in
+    /// `--list`, counted from 0, is I−1 modulo N. Give each shard its own
+    /// `--csv` file; the N files together hold every row once.
+    #[arg(long, value_name = "I/N", conflicts_with = "sim")]
+    shard: Option<Shard>,
 }
 
 /// Where a job's world comes from.
@@ -245,6 +252,16 @@ pub fn run(args: &BenchArgs) -> u8 {
         return run_sim(args);
     }
     let jobs = jobs(args);
+    let all = jobs.len();
+    let jobs = args.shard.unwrap_or(Shard::WHOLE).select(jobs);
+    if all > 0 && jobs.is_empty() {
+        // More shards than rows: this shard's part is empty, which is no error.
+        eprintln!(
+            "note: shard {} holds none of the {all} rows",
+            args.shard.unwrap_or(Shard::WHOLE)
+        );
+        return EXIT_OK;
+    }
     if args.list {
         for j in &jobs {
             println!("{}", j.name);

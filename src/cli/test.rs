@@ -12,6 +12,7 @@
 //! ```
 
 use crate::common::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use smcplan::shard::Shard;
 use smcplan::{Outcome, PlanOptions, SimError, SimOptions, World};
 use std::fmt;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -32,6 +33,14 @@ pub struct TestArgs {
     /// Worlds run in parallel (default: the number of cores).
     #[arg(long, value_name = "N")]
     jobs: Option<usize>,
+    /// Only shard I of N (e.g. `2/3`): the worlds whose position in the sorted
+    /// list, counted from 0, is I−1 modulo N. The N shards partition the
+    /// worlds; give each its own `--junit` file (CI systems read one per job).
+    #[arg(long, value_name = "I/N")]
+    shard: Option<Shard>,
+    /// Print the world files that would run (after `--shard`), one per line, and stop.
+    #[arg(long)]
+    list: bool,
 }
 
 /// The planner's answer a world file expects.
@@ -350,12 +359,18 @@ fn print_line(r: &WorldResult) {
 /// `smcplan test`.
 pub fn run(args: &TestArgs) -> u8 {
     let files = match collect(&args.paths) {
-        Ok(f) => f,
+        Ok(f) => args.shard.unwrap_or(Shard::WHOLE).select(f),
         Err(m) => {
             eprintln!("error: {m}");
             return EXIT_BAD_INPUT;
         }
     };
+    if args.list {
+        for f in &files {
+            println!("{}", f.display());
+        }
+        return EXIT_OK;
+    }
     let jobs = match args.jobs {
         Some(0) => {
             eprintln!("error: --jobs 0: give at least 1");
@@ -390,8 +405,11 @@ pub fn run(args: &TestArgs) -> u8 {
     let (results, _) = done.into_inner().unwrap_or_else(|e| e.into_inner());
     let results: Vec<WorldResult> = results.into_iter().flatten().collect();
     let failures = results.iter().filter(|r| !r.passed).count();
+    let shard = args
+        .shard
+        .map_or(String::new(), |s| format!(" (shard {s})"));
     println!(
-        "{}: {} world{}, {} passed, {failures} failed, in {total:.2} s",
+        "{}: {} world{}{shard}, {} passed, {failures} failed, in {total:.2} s",
         if failures == 0 { "ok" } else { "FAILED" },
         results.len(),
         if results.len() == 1 { "" } else { "s" },
