@@ -199,6 +199,39 @@ fn fig1_and_cross_contents() {
     assert_eq!(w.robots[0].integrators, Some(4));
 }
 
+/// The warehouse family: every size loads without warnings, half the robots
+/// start in each bay and each must reach the other one, and the starts keep
+/// ε apart (so the team's problem is the crossing, not the start).
+#[test]
+fn warehouse_family() {
+    for n in (2..=16).step_by(2) {
+        let w = World::from_toml_str(&variants::warehouse(n, 2), "<warehouse>", "w")
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(w.robots.len(), n);
+        assert!(w.warnings.is_empty(), "{n}: {:?}", w.warnings);
+        let starts: Vec<[f64; 2]> = w
+            .robots
+            .iter()
+            .map(|r| r.position(r.x0.as_slice()))
+            .collect();
+        let west = starts.iter().filter(|p| p[0] < 1.0).count();
+        assert_eq!(west, n / 2, "{starts:?}");
+        for (i, a) in starts.iter().enumerate() {
+            let goal = if a[0] < 1.0 { "east" } else { "west" };
+            assert!(
+                w.formula_text
+                    .contains(&format!("F (r{} in {goal})", i + 1)),
+                "{}",
+                w.formula_text
+            );
+            for b in &starts[i + 1..] {
+                let gap = (a[0] - b[0]).abs().max((a[1] - b[1]).abs());
+                assert!(gap >= w.epsilon, "starts {a:?} and {b:?} closer than ε");
+            }
+        }
+    }
+}
+
 /// Simulates the continuous chain ẋ_i = x_{i+1}, ẋ_{K−1} = u by explicit
 /// Euler with a tiny step, against one step of the discrete (A, B).
 #[test]
