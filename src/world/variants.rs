@@ -368,7 +368,7 @@ pub fn lanes(n_robots: usize) -> String {
 /// If `n_robots` is odd or not in `2..=16`, or `integrators` not in `1..=MAX_INTEGRATORS`.
 pub fn warehouse(n_robots: usize, integrators: usize) -> String {
     assert!(
-        n_robots % 2 == 0 && (2..=16).contains(&n_robots),
+        n_robots.is_multiple_of(2) && (2..=16).contains(&n_robots),
         "n_robots must be even and in 2..=16, got {n_robots}"
     );
     check_integrators(integrators);
