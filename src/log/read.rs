@@ -200,7 +200,7 @@ impl Log {
                 })?;
             traces.push(RobotTrace {
                 name: robot.name.clone(),
-                order: 0,
+                order: None,
                 frames: frames.clone(),
             });
         }

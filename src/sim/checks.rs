@@ -14,6 +14,7 @@
 //! contains no sample time of the plan is flagged as *between samples*: a
 //! corner cut or a collision that the plan's samples cannot show.
 
+use super::reference::chain_order;
 use super::{Frame, WORKSPACE};
 use crate::plan::TOLERANCE;
 use crate::world::{World, REGION_TOLERANCE};
@@ -234,6 +235,10 @@ pub struct Monitor<'w> {
     labels: Vec<Option<Vec<usize>>>,
     label_changes: Vec<LabelChange>,
     entry_states: Vec<Option<Vec<f64>>>,
+    /// Per robot, whether its frames hold the model's state (a chain) and
+    /// so its bound x̄ applies; other dynamics' frames hold the body's
+    /// position and velocity, which are not model states.
+    model_states: Vec<bool>,
     frames: usize,
 }
 
@@ -295,6 +300,11 @@ impl<'w> Monitor<'w> {
             labels: vec![None; world.robots.len()],
             label_changes: vec![],
             entry_states: vec![None; world.robots.len()],
+            model_states: world
+                .robots
+                .iter()
+                .map(|r| chain_order(r).is_some())
+                .collect(),
             frames: 0,
         }
     }
@@ -392,7 +402,8 @@ impl<'w> Monitor<'w> {
             faults.push((Key::Workspace(i), c, 0.0, true, touched));
         }
         // Bounds: every non-position state component, every input component.
-        for (k, v) in fr.state.iter().enumerate() {
+        let states = if self.model_states[i] { &fr.state[..] } else { &[] };
+        for (k, v) in states.iter().enumerate() {
             if !robot.position_index.contains(&k) && v.abs() > robot.x_max + TOLERANCE {
                 faults.push((Key::State(i, k), v.abs(), robot.x_max, false, false));
             }

@@ -18,6 +18,17 @@
 //! position. Commands beyond the input bound ū saturate (K ≤ 2), as an
 //! actuator would. `open_loop` drops the feedback.
 //!
+//! Any other dynamics (explicit discrete-time `A`, `B` that are not a chain)
+//! give no trajectory between samples and no state the body has besides its
+//! position and velocity. Such a robot is driven by force along a smooth
+//! interpolation of its planned positions ([`mod@interpolate`]): the
+//! feed-forward is the interpolation's mean acceleration over the physics
+//! step, plus the same PD feedback, unsaturated (the model's input is not the
+//! body's acceleration). Its positions, clearances, separations and labels
+//! are checked as for a chain; its frames hold the body's `[x, y, x', y']`
+//! and the plan's input, and the model's other states are not executed, so
+//! their bound x̄ is not checked.
+//!
 //! The lasso is executed: the prefix 0..L, then the loop (steps k−1..L)
 //! `loops` more times. Seeded Gaussian disturbance forces can be added.
 //!
@@ -25,15 +36,16 @@
 //! continuous-time reference.
 
 pub mod checks;
+pub mod interpolate;
 mod physics;
 pub mod reference;
 
 pub use checks::{Extreme, LabelChange, RobotFacts, SafetyReport, Violated, Violation};
-pub use reference::Schedule;
+pub use reference::{Motion, Schedule};
 
 use crate::plan::Plan;
 use crate::world::World;
-use reference::{chain_order, Reference};
+use reference::Reference;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -134,13 +146,6 @@ pub enum SimError {
     /// The plan does not belong to the world (robots, dimensions, sizes, dt).
     #[error("the plan does not belong to the world: {0}")]
     PlanMismatch(String),
-    /// A robot's dynamics are not an integrator chain, which the executor needs
-    /// for the plan's continuous-time reference.
-    #[error("robot `{robot}`: only integrator-chain dynamics can be executed (give `integrators = K` in the world file)")]
-    UnsupportedDynamics {
-        /// The robot.
-        robot: String,
-    },
     /// Options out of range.
     #[error("bad simulation options: {0}")]
     BadOptions(String),
@@ -158,10 +163,13 @@ pub struct Frame {
     /// of the body (`[x, y]` for a first-order robot, `[x, y, x', y']` for
     /// two integrators), then for K ≥ 3 the commanded acceleration
     /// (feed-forward plus feedback) and the actuator's higher derivatives.
+    /// For dynamics that are not a chain, the body's `[x, y, x', y']` only
+    /// (see [`executed_state_dim`]).
     pub state: Vec<f64>,
     /// The input applied from this frame to the next: the commanded velocity
     /// (K = 1), the commanded acceleration (K = 2, after saturation), or the
-    /// plan's input fed to the actuator (K ≥ 3). The last frame repeats the
+    /// plan's input fed to the actuator (K ≥ 3) or held while the body tracks
+    /// an interpolated reference (other dynamics). The last frame repeats the
     /// last step's input.
     pub input: Vec<f64>,
     /// The reference position of the plan at this time.
@@ -182,8 +190,9 @@ pub const WORKSPACE: &str = "workspace boundary";
 pub struct RobotTrace {
     /// The robot's name.
     pub name: String,
-    /// Its integrator-chain order K.
-    pub order: usize,
+    /// Its integrator-chain order K; `None` for other dynamics, whose
+    /// reference interpolates the planned positions.
+    pub order: Option<usize>,
     /// One frame per physics step, and the initial one.
     pub frames: Vec<Frame>,
 }
@@ -242,7 +251,7 @@ impl Execution {
         mut robots: Vec<RobotTrace>,
     ) -> Result<Execution, SimError> {
         options.validate()?;
-        let orders = check_plan(world, plan)?;
+        let motions = check_plan(world, plan)?;
         let schedule = Schedule::new(plan.horizon, plan.loop_start, options.loops);
         let n = options.steps_per_sample(plan.dt);
         let expected = schedule.steps.len() * n + 1;
@@ -268,9 +277,10 @@ impl Execution {
                     tr.frames.len()
                 )));
             }
-            let reference = Reference::new(plan, i, orders[i], &schedule);
+            let reference = Reference::new(plan, i, motions[i], &schedule);
+            let dim = executed_state_dim(robot);
             for (f, fr) in tr.frames.iter_mut().enumerate() {
-                if fr.state.len() != robot.state_dim() || fr.input.len() != robot.input_dim() {
+                if fr.state.len() != dim || fr.input.len() != robot.input_dim() {
                     return Err(SimError::PlanMismatch(format!(
                         "`{}` frame {f}: state or input of the wrong size",
                         tr.name
@@ -286,7 +296,7 @@ impl Execution {
                 }
                 fr.reference = reference.position_velocity(s, tau).0;
             }
-            tr.order = orders[i];
+            tr.order = motions[i].order();
         }
         let mut monitor = checks::Monitor::new(world, n, &schedule.pass_ends, schedule.loop_entry);
         for f in 0..expected {
@@ -323,10 +333,20 @@ fn frame_time(f: usize, n: usize, dt: f64, steps: usize) -> (usize, f64) {
     }
 }
 
+/// The length of a robot's executed [`Frame::state`]: the model's state
+/// dimension for a chain, whose states the execution reproduces; 4, the
+/// body's `[x, y, x', y']`, for other dynamics, whose states it cannot.
+pub fn executed_state_dim(robot: &crate::world::Robot) -> usize {
+    match Motion::of(robot) {
+        Motion::Chain(_) => robot.state_dim(),
+        Motion::Interpolated { .. } => 4,
+    }
+}
+
 /// Checks that `plan` fits `world` (robots by name and order, state and
-/// input dimensions, array sizes, loop start, dt) and returns every robot's
-/// integrator-chain order.
-pub fn check_plan(world: &World, plan: &Plan) -> Result<Vec<usize>, SimError> {
+/// input dimensions, array sizes, loop start, dt) and returns how every
+/// robot's reference between samples is known.
+pub fn check_plan(world: &World, plan: &Plan) -> Result<Vec<Motion>, SimError> {
     let mismatch = |m: String| Err(SimError::PlanMismatch(m));
     if plan.robots.len() != world.robots.len() {
         return mismatch(format!(
@@ -347,7 +367,7 @@ pub fn check_plan(world: &World, plan: &Plan) -> Result<Vec<usize>, SimError> {
     if !(plan.dt.is_finite() && plan.dt > 0.0) {
         return mismatch(format!("dt = {} is not a positive time", plan.dt));
     }
-    let mut orders = vec![];
+    let mut motions = vec![];
     for (i, (robot, rp)) in world.robots.iter().zip(&plan.robots).enumerate() {
         if rp.name != robot.name {
             return mismatch(format!(
@@ -381,42 +401,36 @@ pub fn check_plan(world: &World, plan: &Plan) -> Result<Vec<usize>, SimError> {
         {
             return mismatch(format!("`{}`: the plan has non-finite numbers", robot.name));
         }
-        let Some(order) = chain_order(robot) else {
-            return Err(SimError::UnsupportedDynamics {
-                robot: robot.name.clone(),
-            });
-        };
-        orders.push(order);
+        motions.push(Motion::of(robot));
     }
-    Ok(orders)
+    Ok(motions)
 }
 
 /// Executes `plan` on `world` in rigid-body physics and checks every physics
 /// step; see the module documentation for the model.
 ///
 /// Errors when the plan does not fit the world (robot names, dimensions,
-/// sizes, dt), a robot's dynamics are not an integrator chain, an option is
-/// out of range, or `options.interrupt` is raised.
+/// sizes, dt), an option is out of range, or `options.interrupt` is raised.
 pub fn execute(world: &World, plan: &Plan, options: &SimOptions) -> Result<Execution, SimError> {
     options.validate()?;
     let started = Instant::now();
-    let orders = check_plan(world, plan)?;
+    let motions = check_plan(world, plan)?;
     let schedule = Schedule::new(plan.horizon, plan.loop_start, options.loops);
     let n = options.steps_per_sample(plan.dt);
     let h = plan.dt / n as f64;
     let steps = schedule.steps.len();
     let references: Vec<Reference> = (0..world.robots.len())
-        .map(|i| Reference::new(plan, i, orders[i], &schedule))
+        .map(|i| Reference::new(plan, i, motions[i], &schedule))
         .collect();
-    let mut sim = physics::Sim::new(world, plan, &orders, h, options);
+    let mut sim = physics::Sim::new(world, plan, &references, h, options);
     let mut monitor = checks::Monitor::new(world, n, &schedule.pass_ends, schedule.loop_entry);
     let mut traces: Vec<RobotTrace> = world
         .robots
         .iter()
-        .zip(&orders)
-        .map(|(r, &order)| RobotTrace {
+        .zip(&motions)
+        .map(|(r, motion)| RobotTrace {
             name: r.name.clone(),
-            order,
+            order: motion.order(),
             frames: Vec::with_capacity(steps * n + 1),
         })
         .collect();

@@ -1,4 +1,8 @@
 //! The rapier2d world of an execution and the tracking law of each robot.
+//!
+//! Chains of K ≥ 2 integrators and robots with interpolated references are
+//! driven by force, one integrator by velocity; see the parent module for
+//! the laws.
 
 use super::reference::{chain_state, Reference};
 use super::{checks, Frame, SimOptions, ROBOT_MASS, WORKSPACE};
@@ -23,13 +27,14 @@ enum Solid {
 /// What one robot is told to do over the next physics step.
 #[derive(Debug, Clone, Copy, Default)]
 struct Command {
-    /// Commanded acceleration (K ≥ 2) or velocity (K = 1).
+    /// Commanded acceleration (K ≥ 2, interpolated references) or velocity (K = 1).
     value: [f64; 2],
 }
 
 struct Body {
     handle: RigidBodyHandle,
-    order: usize,
+    /// The chain order K, `None` for a robot tracking an interpolated reference.
+    order: Option<usize>,
     u_max: f64,
     /// Derivatives 2..K−1 of the actuator, `[x'', y'', x''', y''', …]` (empty for K ≤ 2).
     actuator: Vec<f64>,
@@ -58,11 +63,12 @@ pub(super) struct Sim {
 
 impl Sim {
     /// The rapier world of `world` with the robots at the plan's initial
-    /// states, stepping `h` seconds at a time.
+    /// states (position and the reference's velocity), stepping `h` seconds
+    /// at a time.
     pub(super) fn new(
         world: &World,
         plan: &Plan,
-        orders: &[usize],
+        references: &[Reference],
         h: f64,
         options: &SimOptions,
     ) -> Sim {
@@ -93,15 +99,16 @@ impl Sim {
         }
         let mut bodies = vec![];
         for (i, robot) in world.robots.iter().enumerate() {
-            let order = orders[i];
+            let order = references[i].order();
             let x0 = &plan.robots[i].states[0];
-            let velocity = if order >= 2 {
-                Vector::new(x0[2], x0[3])
-            } else {
+            let (p0, v0) = references[i].position_velocity(0, 0.0);
+            let velocity = if order == Some(1) {
                 Vector::ZERO
+            } else {
+                Vector::new(v0[0], v0[1])
             };
             let body = RigidBodyBuilder::dynamic()
-                .translation(Vector::new(x0[0], x0[1]))
+                .translation(Vector::new(p0[0], p0[1]))
                 .linvel(velocity)
                 .lock_rotations()
                 .can_sleep(false)
@@ -116,7 +123,10 @@ impl Sim {
                 handle,
                 order,
                 u_max: robot.u_max,
-                actuator: if order >= 3 { x0[4..].to_vec() } else { vec![] },
+                actuator: match order {
+                    Some(k) if k >= 3 => x0[4..].to_vec(),
+                    _ => vec![],
+                },
                 command: Command::default(),
             });
         }
@@ -169,7 +179,7 @@ impl Sim {
             let u = reference.input(s);
             let feedback = !self.open_loop;
             let (state, input);
-            if b.order == 1 {
+            if b.order == Some(1) {
                 let mut cmd = [0.0; 2];
                 for a in 0..2 {
                     let fb = if feedback {
@@ -184,10 +194,10 @@ impl Sim {
                 input = cmd.to_vec();
             } else {
                 // Feed-forward: the mean acceleration over the next physics step.
-                let ff: [f64; 2] = if b.order == 2 {
-                    [u[0], u[1]]
-                } else {
-                    mean_acceleration(b.order, &b.actuator, u, h)
+                let ff: [f64; 2] = match b.order {
+                    Some(2) => [u[0], u[1]],
+                    Some(k) => mean_acceleration(k, &b.actuator, u, h),
+                    None => reference.mean_acceleration(s, tau, h),
                 };
                 let mut cmd = [0.0; 2];
                 let mut fb = [0.0; 2];
@@ -196,20 +206,24 @@ impl Sim {
                         fb[a] = self.kp * (pr[a] - p[a]) + self.kd * (vr[a] - v[a]);
                     }
                     cmd[a] = ff[a] + fb[a];
-                    if b.order == 2 {
+                    // An interpolated reference's input is the model's, not
+                    // the body's acceleration: nothing to saturate against.
+                    if b.order == Some(2) {
                         cmd[a] = cmd[a].clamp(-b.u_max, b.u_max);
                     }
                 }
                 b.command.value = cmd;
                 let mut st = vec![p[0], p[1], v[0], v[1]];
-                if b.order >= 3 {
+                if b.order.is_some_and(|k| k >= 3) {
                     st.push(b.actuator[0] + fb[0]);
                     st.push(b.actuator[1] + fb[1]);
                     st.extend_from_slice(&b.actuator[2..]);
-                    input = u.to_vec();
-                } else {
-                    input = cmd.to_vec();
                 }
+                input = if b.order == Some(2) {
+                    cmd.to_vec()
+                } else {
+                    u.to_vec()
+                };
                 state = st;
             }
             frames.push(Frame {
@@ -231,14 +245,14 @@ impl Sim {
             body.reset_forces(true);
             let noise = Vector::new(self.noise[i][0], self.noise[i][1]);
             let c = b.command.value;
-            if b.order == 1 {
+            if b.order == Some(1) {
                 body.set_linvel(Vector::new(c[0], c[1]), true);
                 body.add_force(noise, true);
             } else {
                 body.add_force(Vector::new(c[0], c[1]) * ROBOT_MASS + noise, true);
             }
-            if b.order >= 3 {
-                b.actuator = chain_state(b.order - 2, &b.actuator, references[i].input(s), self.h);
+            if let Some(k) = b.order.filter(|&k| k >= 3) {
+                b.actuator = chain_state(k - 2, &b.actuator, references[i].input(s), self.h);
             }
         }
         self.world.step();

@@ -1,7 +1,16 @@
 //! The plan as a continuous-time reference: which plan step is executed when
-//! (the prefix, then the loop again and again), and the exact zero-order-hold
-//! trajectory of an integrator chain between two samples.
+//! (the prefix, then the loop again and again), and where the robot should be
+//! between two samples.
+//!
+//! The reference is exact where the model says what happens between samples:
+//! for an integrator chain it is the chain's zero-order-hold solution.
+//! Explicit discrete-time `A`, `B` say nothing about the motion between
+//! samples (many continuous models, or none, sample to the same matrices), so
+//! for them the reference interpolates the planned positions along the
+//! executed lasso ([`super::interpolate`], C¹ and monotone per axis on every
+//! step).
 
+use super::interpolate::{hermite, slopes};
 use crate::plan::Plan;
 use crate::world::dynamics::integrator_chain;
 use crate::world::Robot;
@@ -54,6 +63,40 @@ impl Schedule {
             loop_position,
             pass_ends,
             loop_entry,
+        }
+    }
+}
+
+/// How a robot's reference between samples is known.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Motion {
+    /// A chain of K integrators per axis: the exact zero-order-hold solution.
+    Chain(usize),
+    /// Other dynamics: an interpolation of the positions, which sit at these
+    /// indices of the model's state.
+    Interpolated {
+        /// The indices of x and y in the state.
+        position: [usize; 2],
+    },
+}
+
+impl Motion {
+    /// The motion of `robot`'s reference: a chain when [`chain_order`]
+    /// recognises one, an interpolation otherwise.
+    pub fn of(robot: &Robot) -> Motion {
+        match chain_order(robot) {
+            Some(k) => Motion::Chain(k),
+            None => Motion::Interpolated {
+                position: robot.position_index,
+            },
+        }
+    }
+
+    /// The chain order K, if the dynamics are a chain.
+    pub fn order(self) -> Option<usize> {
+        match self {
+            Motion::Chain(k) => Some(k),
+            Motion::Interpolated { .. } => None,
         }
     }
 }
@@ -120,29 +163,60 @@ pub fn chain_position_velocity(
 /// The reference of one robot of a plan along a schedule.
 #[derive(Debug, Clone)]
 pub struct Reference<'a> {
-    order: usize,
     dt: f64,
-    states: &'a [Vec<f64>],
     inputs: &'a [Vec<f64>],
     steps: &'a [usize],
+    path: Path<'a>,
+}
+
+/// The reference's position between samples.
+#[derive(Debug, Clone)]
+enum Path<'a> {
+    /// The chain's solution from the plan's state at the step's start.
+    Chain {
+        order: usize,
+        states: &'a [Vec<f64>],
+    },
+    /// Executed step s runs from `knots[s]` to `knots[s + 1]` (m) with
+    /// `slopes` (m/s) at the knots.
+    Interpolated {
+        knots: Vec<[f64; 2]>,
+        slopes: Vec<[f64; 2]>,
+    },
 }
 
 impl<'a> Reference<'a> {
-    /// The reference of robot `robot` of `plan` (a chain of `order`
-    /// integrators), executed along `schedule`.
-    pub fn new(plan: &'a Plan, robot: usize, order: usize, schedule: &'a Schedule) -> Self {
+    /// The reference of robot `robot` of `plan`, whose dynamics are
+    /// `motion`, executed along `schedule`.
+    pub fn new(plan: &'a Plan, robot: usize, motion: Motion, schedule: &'a Schedule) -> Self {
+        let rp = &plan.robots[robot];
+        let path = match motion {
+            Motion::Chain(order) => Path::Chain {
+                order,
+                states: &rp.states,
+            },
+            Motion::Interpolated { position } => {
+                let at = |j: usize| [rp.states[j][position[0]], rp.states[j][position[1]]];
+                let (knots, slopes) = knots_and_slopes(plan, schedule, at);
+                Path::Interpolated { knots, slopes }
+            }
+        };
         Reference {
-            order,
             dt: plan.dt,
-            states: &plan.robots[robot].states,
-            inputs: &plan.robots[robot].inputs,
+            inputs: &rp.inputs,
             steps: &schedule.steps,
+            path,
         }
+    }
+
+    /// The executed step `s` clamped to the last one.
+    fn clamp(&self, s: usize) -> usize {
+        s.min(self.steps.len().saturating_sub(1))
     }
 
     /// The plan step executed in executed step `s` (clamped to the last one).
     pub fn plan_step(&self, s: usize) -> usize {
-        self.steps[s.min(self.steps.len().saturating_sub(1))]
+        self.steps[self.clamp(s)]
     }
 
     /// The plan's input held during executed step `s`.
@@ -150,22 +224,78 @@ impl<'a> Reference<'a> {
         &self.inputs[self.plan_step(s)]
     }
 
-    /// The full reference state `tau` seconds into executed step `s`.
-    pub fn state(&self, s: usize, tau: f64) -> Vec<f64> {
-        let j = self.plan_step(s);
-        chain_state(self.order, &self.states[j], &self.inputs[j], tau)
+    /// Reference position (m) and velocity (m/s) `tau` seconds into executed
+    /// step `s`.
+    pub fn position_velocity(&self, s: usize, tau: f64) -> ([f64; 2], [f64; 2]) {
+        match &self.path {
+            Path::Chain { order, states } => {
+                let j = self.plan_step(s);
+                chain_position_velocity(*order, &states[j], &self.inputs[j], tau)
+            }
+            Path::Interpolated { knots, slopes } => {
+                let s = self.clamp(s);
+                let (p, v, _) = hermite(
+                    [knots[s], knots[s + 1]],
+                    [slopes[s], slopes[s + 1]],
+                    self.dt,
+                    tau,
+                );
+                (p, v)
+            }
+        }
     }
 
-    /// Reference position and velocity `tau` seconds into executed step `s`.
-    pub fn position_velocity(&self, s: usize, tau: f64) -> ([f64; 2], [f64; 2]) {
-        let j = self.plan_step(s);
-        chain_position_velocity(self.order, &self.states[j], &self.inputs[j], tau)
+    /// The reference's mean acceleration (m/s²) over the `h` seconds from
+    /// `tau` into executed step `s` (within the step): the feed-forward that
+    /// carries a body's velocity exactly along the reference over one
+    /// physics step.
+    pub fn mean_acceleration(&self, s: usize, tau: f64, h: f64) -> [f64; 2] {
+        let (_, v0) = self.position_velocity(s, tau);
+        let (_, v1) = self.position_velocity(s, (tau + h).min(self.dt));
+        let span = (tau + h).min(self.dt) - tau;
+        if span <= 0.0 {
+            return [0.0; 2];
+        }
+        [(v1[0] - v0[0]) / span, (v1[1] - v0[1]) / span]
+    }
+
+    /// The chain order K, `None` for an interpolated reference.
+    pub fn order(&self) -> Option<usize> {
+        match self.path {
+            Path::Chain { order, .. } => Some(order),
+            Path::Interpolated { .. } => None,
+        }
     }
 
     /// Seconds between samples.
     pub fn dt(&self) -> f64 {
         self.dt
     }
+}
+
+/// The interpolation knots of an executed lasso, one per executed sample
+/// (the position `at` plan sample j gives), and their slopes. Where the
+/// lasso says where the robot comes from or goes next, that neighbour shapes
+/// the slope at the end knot: after the last executed sample (x_L = x_(k−1))
+/// the loop goes on with sample k; before the start, a loop from the first
+/// step (k = 1, x_L = x_0) comes from sample L − 1. So the velocity at the end
+/// of every loop pass is the one the loop continues with.
+fn knots_and_slopes(
+    plan: &Plan,
+    schedule: &Schedule,
+    at: impl Fn(usize) -> [f64; 2],
+) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let knots: Vec<[f64; 2]> = schedule.samples.iter().map(|&j| at(j)).collect();
+    let before = (plan.loop_start == Some(1) && plan.horizon >= 2).then(|| at(plan.horizon - 1));
+    let after = plan.loop_start.map(&at);
+    let mut extended = Vec::with_capacity(knots.len() + 2);
+    extended.extend(before);
+    extended.extend_from_slice(&knots);
+    extended.extend(after);
+    let all = slopes(&extended, plan.dt);
+    let first = usize::from(before.is_some());
+    let slopes = all[first..first + knots.len()].to_vec();
+    (knots, slopes)
 }
 
 #[cfg(test)]
