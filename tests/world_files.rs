@@ -72,7 +72,7 @@ fn shipped_worlds_are_all_there() {
     for expected in generated()
         .iter()
         .map(|(f, _)| *f)
-        .chain(["unsat-walled.toml", "triangle-reach.toml"])
+        .chain(["unsat-walled.toml", "triangle-reach.toml", "drag-reach.toml"])
     {
         assert!(names.iter().any(|n| n == expected), "{expected} missing");
     }

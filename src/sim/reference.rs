@@ -338,4 +338,59 @@ mod tests {
             }
         }
     }
+
+    /// A one-robot plan whose positions sit at indices 2 and 3 of a
+    /// four-component state: x_4 = x_1, so the loop is samples 1..4.
+    fn lasso_plan() -> Plan {
+        let positions = [[0.0, 0.0], [0.5, 0.2], [1.0, 0.8], [0.6, 1.1], [0.5, 0.2]];
+        Plan {
+            horizon: 4,
+            loop_start: Some(2),
+            dt: 0.5,
+            robots: vec![crate::plan::RobotPlan {
+                name: "r1".into(),
+                states: positions.iter().map(|p| vec![9.0, -9.0, p[0], p[1]]).collect(),
+                inputs: vec![vec![0.1, 0.2]; 4],
+                positions: positions.to_vec(),
+                cells: vec![0; 5],
+                labels: vec![vec![]; 5],
+            }],
+        }
+    }
+
+    #[test]
+    fn an_interpolated_reference_follows_the_executed_lasso() {
+        let plan = lasso_plan();
+        let schedule = Schedule::new(4, Some(2), 2);
+        let motion = Motion::Interpolated { position: [2, 3] };
+        let r = Reference::new(&plan, 0, motion, &schedule);
+        assert_eq!(r.order(), None);
+        let dt = plan.dt;
+        for s in 0..schedule.steps.len() {
+            let (start, v_start) = r.position_velocity(s, 0.0);
+            let (end, v_end) = r.position_velocity(s, dt);
+            assert_eq!(start, plan.robots[0].positions[schedule.samples[s]], "step {s}");
+            assert_eq!(end, plan.robots[0].positions[schedule.samples[s + 1]], "step {s}");
+            assert_eq!(r.input(s), &plan.robots[0].inputs[schedule.steps[s]][..]);
+            if s > 0 {
+                // C¹ across samples: the velocity is continuous.
+                let (_, v_before) = r.position_velocity(s - 1, dt);
+                for a in 0..2 {
+                    assert!((v_before[a] - v_start[a]).abs() < 1e-12, "step {s}");
+                }
+            }
+            // The mean acceleration over a whole step is the velocity change.
+            let m = r.mean_acceleration(s, 0.0, dt);
+            for a in 0..2 {
+                assert!((m[a] * dt - (v_end[a] - v_start[a])).abs() < 1e-12);
+            }
+        }
+        // Every loop pass ends with the velocity the loop goes on with, the
+        // last one too (the lasso continues with sample k beyond the run).
+        let velocity_at = |sample: usize| r.position_velocity(sample - 1, dt).1;
+        let ends: Vec<[f64; 2]> = schedule.pass_ends.iter().map(|&e| velocity_at(e)).collect();
+        for e in &ends[1..] {
+            assert_eq!(*e, ends[0]);
+        }
+    }
 }
