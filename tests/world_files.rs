@@ -69,11 +69,11 @@ fn shipped_worlds_are_all_there() {
                 .into_owned()
         })
         .collect();
-    for expected in generated()
-        .iter()
-        .map(|(f, _)| *f)
-        .chain(["unsat-walled.toml", "triangle-reach.toml", "drag-reach.toml"])
-    {
+    for expected in generated().iter().map(|(f, _)| *f).chain([
+        "unsat-walled.toml",
+        "triangle-reach.toml",
+        "drag-reach.toml",
+    ]) {
         assert!(names.iter().any(|n| n == expected), "{expected} missing");
     }
 }

@@ -402,7 +402,11 @@ impl<'w> Monitor<'w> {
             faults.push((Key::Workspace(i), c, 0.0, true, touched));
         }
         // Bounds: every non-position state component, every input component.
-        let states = if self.model_states[i] { &fr.state[..] } else { &[] };
+        let states = if self.model_states[i] {
+            &fr.state[..]
+        } else {
+            &[]
+        };
         for (k, v) in states.iter().enumerate() {
             if !robot.position_index.contains(&k) && v.abs() > robot.x_max + TOLERANCE {
                 faults.push((Key::State(i, k), v.abs(), robot.x_max, false, false));

@@ -21,20 +21,30 @@ pub fn slopes(y: &[[f64; 2]], h: f64) -> Vec<[f64; 2]> {
     if n < 2 {
         return d;
     }
-    let secant = |i: usize, a: usize| (y[i + 1][a] - y[i][a]) / h;
-    for a in 0..2 {
-        if n == 2 {
-            d[0][a] = secant(0, a);
-            d[1][a] = secant(0, a);
-            continue;
-        }
-        for i in 1..n - 1 {
-            let (l, r) = (secant(i - 1, a), secant(i, a));
-            d[i][a] = if l * r > 0.0 { 2.0 * l * r / (l + r) } else { 0.0 };
-        }
-        d[0][a] = end_slope(secant(0, a), secant(1, a));
-        d[n - 1][a] = end_slope(secant(n - 2, a), secant(n - 3, a));
+    let secants: Vec<[f64; 2]> = y
+        .windows(2)
+        .map(|w| [(w[1][0] - w[0][0]) / h, (w[1][1] - w[0][1]) / h])
+        .collect();
+    if n == 2 {
+        d[0] = secants[0];
+        d[1] = secants[0];
+        return d;
     }
+    for (di, pair) in d[1..n - 1].iter_mut().zip(secants.windows(2)) {
+        for (a, v) in di.iter_mut().enumerate() {
+            let (l, r) = (pair[0][a], pair[1][a]);
+            *v = if l * r > 0.0 {
+                2.0 * l * r / (l + r)
+            } else {
+                0.0
+            };
+        }
+    }
+    let m = secants.len();
+    let end =
+        |near: [f64; 2], far: [f64; 2]| [end_slope(near[0], far[0]), end_slope(near[1], far[1])];
+    d[0] = end(secants[0], secants[1]);
+    d[n - 1] = end(secants[m - 1], secants[m - 2]);
     d
 }
 
@@ -75,8 +85,8 @@ pub fn hermite(
             + (3.0 * t2 - 4.0 * t + 1.0) * m0
             + (3.0 * t2 - 2.0 * t) * m1)
             / h;
-        out.2[a] = ((12.0 * t - 6.0) * (y0 - y1) + (6.0 * t - 4.0) * m0 + (6.0 * t - 2.0) * m1)
-            / (h * h);
+        out.2[a] =
+            ((12.0 * t - 6.0) * (y0 - y1) + (6.0 * t - 4.0) * m0 + (6.0 * t - 2.0) * m1) / (h * h);
     }
     out
 }
@@ -88,7 +98,9 @@ mod tests {
 
     #[test]
     fn a_straight_line_is_reproduced() {
-        let y: Vec<[f64; 2]> = (0..5).map(|i| [0.2 * i as f64, 1.0 - 0.1 * i as f64]).collect();
+        let y: Vec<[f64; 2]> = (0..5)
+            .map(|i| [0.2 * i as f64, 1.0 - 0.1 * i as f64])
+            .collect();
         let d = slopes(&y, 0.5);
         for di in &d {
             assert!((di[0] - 0.4).abs() < 1e-12 && (di[1] + 0.2).abs() < 1e-12);

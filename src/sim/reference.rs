@@ -349,7 +349,10 @@ mod tests {
             dt: 0.5,
             robots: vec![crate::plan::RobotPlan {
                 name: "r1".into(),
-                states: positions.iter().map(|p| vec![9.0, -9.0, p[0], p[1]]).collect(),
+                states: positions
+                    .iter()
+                    .map(|p| vec![9.0, -9.0, p[0], p[1]])
+                    .collect(),
                 inputs: vec![vec![0.1, 0.2]; 4],
                 positions: positions.to_vec(),
                 cells: vec![0; 5],
@@ -369,8 +372,15 @@ mod tests {
         for s in 0..schedule.steps.len() {
             let (start, v_start) = r.position_velocity(s, 0.0);
             let (end, v_end) = r.position_velocity(s, dt);
-            assert_eq!(start, plan.robots[0].positions[schedule.samples[s]], "step {s}");
-            assert_eq!(end, plan.robots[0].positions[schedule.samples[s + 1]], "step {s}");
+            assert_eq!(
+                start, plan.robots[0].positions[schedule.samples[s]],
+                "step {s}"
+            );
+            assert_eq!(
+                end,
+                plan.robots[0].positions[schedule.samples[s + 1]],
+                "step {s}"
+            );
             assert_eq!(r.input(s), &plan.robots[0].inputs[schedule.steps[s]][..]);
             if s > 0 {
                 // C¹ across samples: the velocity is continuous.
