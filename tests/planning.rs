@@ -18,6 +18,7 @@ use common::worlds::{load_shipped as load, shipped_dir};
 use proptest::prelude::*;
 use smcplan::ltl::AreaRef;
 use smcplan::search::convex::{guards_infeasible, Guard, Purpose};
+use smcplan::world::REGION_TOLERANCE;
 use smcplan::{LoopEnd, Outcome, Plan, PlanOptions, Solved, World};
 
 // ---------------------------------------------------------------------------
@@ -333,8 +334,10 @@ fn mission_holds(world: &World, plan: &Plan) -> bool {
         |i, t, area| {
             let p = plan.robots[i].positions[t];
             match area {
-                AreaRef::Region(r) => world.regions[r].polygon.contains(p, 1e-9),
-                AreaRef::Obstacle(o) => world.obstacles[o].polygon.interior_contains(p, 0.0),
+                AreaRef::Region(r) => world.regions[r].polygon.contains(p, REGION_TOLERANCE),
+                AreaRef::Obstacle(o) => world.obstacles[o]
+                    .polygon
+                    .interior_contains(p, REGION_TOLERANCE),
             }
         },
     )

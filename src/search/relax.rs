@@ -24,7 +24,7 @@
 //! between two samples stays inside one hull or cell; otherwise the
 //! proposal's own program decides.
 
-use crate::ltl::{holds_for_every_completion, AreaRef, Atom};
+use crate::ltl::{holds_for_every_completion, Atom};
 use crate::search::convex::Guard;
 use crate::search::encode::Encoding;
 use crate::world::World;
@@ -129,7 +129,7 @@ fn hull_for(world: &World, cells: &[usize], t: usize) -> Option<usize> {
 fn atom_value(world: &World, cell: usize, relaxed: Option<usize>, atom: &Atom) -> Option<bool> {
     // A lone robot: it is robot 0, and the atom's area is judged by the
     // cell's labels.
-    let value = |c: usize| atom.holds(|i, area| i == 0 && in_area(world, c, area));
+    let value = |c: usize| atom.holds(|i, area| i == 0 && world.cells[c].in_area(area));
     let Some(hull) = relaxed.map(|h| &world.hulls[h]) else {
         return Some(value(cell));
     };
@@ -147,15 +147,6 @@ fn atom_anywhere(world: &World, atom: &Atom) -> Option<bool> {
     (1..world.cells.len())
         .all(|c| atom_value(world, c, None, atom) == Some(first))
         .then_some(first)
-}
-
-/// Whether a robot in `cell` is in `area` (never in an obstacle: they lie
-/// outside the cell graph).
-fn in_area(world: &World, cell: usize, area: AreaRef) -> bool {
-    match area {
-        AreaRef::Region(r) => world.cells[cell].labels.contains(&r),
-        AreaRef::Obstacle(_) => false,
-    }
 }
 
 /// How far outside a cell or hull a solved position may be and still count

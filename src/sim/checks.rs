@@ -16,7 +16,8 @@
 
 use super::{Frame, WORKSPACE};
 use crate::plan::TOLERANCE;
-use crate::world::{World, REGION_TOLERANCE};
+use crate::world::boundary::in_region_within;
+use crate::world::World;
 use parry2d_f64::bounding_volume::Aabb;
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query;
@@ -436,11 +437,8 @@ impl<'w> Monitor<'w> {
         let unchanged = self.labels[i].as_ref().is_some_and(|old| {
             // The same test as `World::regions_at`, with the boxes kept.
             let regions = &self.world.regions;
-            let here = (0..regions.len()).filter(|&k| {
-                regions[k]
-                    .polygon
-                    .contains_within(p, REGION_TOLERANCE, self.region_boxes[k])
-            });
+            let here = (0..regions.len())
+                .filter(|&k| in_region_within(&regions[k].polygon, p, self.region_boxes[k]));
             old.iter().copied().eq(here)
         });
         if !unchanged {

@@ -17,7 +17,13 @@
 //!
 //! For axis-aligned boxes every step keeps rectangles, so box worlds get a
 //! rectangular decomposition.
+//!
+//! Each cell's planning polygon ([`Cell::inner`]) then keeps the margin
+//! from the free space's edge and from cells with other labels, and, by
+//! the boundary rule ([`super::boundary`]), at least [`LABEL_GAP`] from
+//! every region the cell is not in.
 
+use super::boundary::{closer_than, keep_clear, LABEL_GAP};
 use super::geometry::{HalfPlane, Polygon, SLIVER_AREA};
 use super::{Cell, CellHull};
 
@@ -27,7 +33,7 @@ pub const MIN_SHARED_EDGE: f64 = 1e-9;
 /// Decomposes `workspace` minus `obstacles` into labelled convex cells (see
 /// the module documentation), with Adj and the margin-shrunk half-planes
 /// [`Cell::inner`] (edges moved inwards by `margin` unless entirely shared
-/// with cells of the same labels).
+/// with cells of the same labels, and the cuts of [`keep_clear`]).
 ///
 /// Cells are returned in a deterministic order (by the lower left corner of
 /// their bounding box, bottom to top, then left to right) with `id` equal to
@@ -91,7 +97,17 @@ pub fn decompose(
     (0..n)
         .map(|i| {
             let (polygon, labels) = &cells[i];
-            let inner = inner_halfplanes(i, &cells, &neighbours[i], margin);
+            let mut inner = inner_halfplanes(i, &cells, &neighbours[i], margin);
+            for (r, region) in regions.iter().enumerate() {
+                if !labels.contains(&r) {
+                    keep_clear(polygon, &mut inner, region, margin.max(LABEL_GAP));
+                }
+            }
+            if margin > 0.0 {
+                for obstacle in obstacles {
+                    keep_clear(polygon, &mut inner, obstacle, margin);
+                }
+            }
             Cell {
                 id: i,
                 polygon: polygon.clone(),
@@ -105,7 +121,12 @@ pub fn decompose(
 
 /// The world's [`CellHull`]s, distinct by members, grown from every cell
 /// with all its neighbours, with each one of them and with each two.
-pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull> {
+pub fn hulls(
+    cells: &[Cell],
+    obstacles: &[Polygon],
+    regions: &[Polygon],
+    margin: f64,
+) -> Vec<CellHull> {
     let planning: Vec<Option<Polygon>> = cells
         .iter()
         .map(|c| c.inner.iter().try_fold(c.polygon.clone(), |p, h| p.clip(h)))
@@ -126,7 +147,7 @@ pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull
             }
         }
         for seed in seeds {
-            if let Some(hull) = grown_hull(seed, cells, &planning, obstacles, margin) {
+            if let Some(hull) = grown_hull(seed, cells, &planning, obstacles, regions, margin) {
                 if !found.iter().any(|h| h.members == hull.members) {
                     found.push(hull);
                 }
@@ -139,13 +160,17 @@ pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull
 /// The hull grown from the cells `seed` (see [`CellHull`]): the convex
 /// hull of their planning polygons, every cell it overlaps added, until no
 /// cell is added; `None` unless the members cover it (so that it lies in
-/// free space) and it keeps the margin from every obstacle (a hull can cut
-/// closer to an obstacle's corner than its members do).
+/// free space), it keeps the margin from every obstacle (a hull can cut
+/// closer to an obstacle's corner than its members do) and, as a cell's
+/// planning polygon does, half of max(margin, [`LABEL_GAP`]) from every
+/// region none of its members is in (so that a position in it is in no
+/// region the relaxation took for absent).
 fn grown_hull(
     seed: Vec<usize>,
     cells: &[Cell],
     planning: &[Option<Polygon>],
     obstacles: &[Polygon],
+    regions: &[Polygon],
     margin: f64,
 ) -> Option<CellHull> {
     let mut members = seed;
@@ -182,6 +207,14 @@ fn grown_hull(
         .iter()
         .any(|o| hull.distance_inf(o) < margin * (1.0 - 1e-9))
     {
+        return None;
+    }
+    let clearance = margin.max(LABEL_GAP) / 2.0;
+    let near = |r: usize| {
+        !members.iter().any(|&j| cells[j].labels.contains(&r))
+            && closer_than(&hull, &regions[r], clearance)
+    };
+    if (0..regions.len()).any(near) {
         return None;
     }
     Some(CellHull {
@@ -383,7 +416,7 @@ mod tests {
         ];
         let m = 0.05;
         let cells = decompose(ws, &obstacles, &regions, m);
-        let found = hulls(&cells, &obstacles, m);
+        let found = hulls(&cells, &obstacles, &regions, m);
         let goal = cells.iter().position(|c| c.labels == vec![3]).unwrap();
         let around_goal: Vec<usize> = cells[goal].neighbours.clone();
         let hull = found

@@ -10,27 +10,27 @@
 //!   [`World::from_toml_str`]; the format is documented in
 //!   `docs/world-format.md`;
 //! - [`geometry`]: convex polygons and half-planes;
+//! - [`boundary`]: which areas a point on an area's edge is in, the one
+//!   rule the planner, the re-check and the simulator share;
 //! - [`cells`]: the decomposition of the free space into labelled convex
 //!   cells, Adj and the margin-shrunk cell constraints;
 //! - [`dynamics`]: the exact discretisation of integrator chains;
 //! - [`variants`]: the paper's benchmark worlds as generated TOML text.
 
+pub mod boundary;
 pub mod cells;
 pub mod dynamics;
 pub mod geometry;
 mod load;
 pub mod variants;
 
+pub use boundary::{LABEL_GAP, REGION_TOLERANCE};
 pub use geometry::{HalfPlane, Polygon, PolygonError};
 pub use load::DEFAULT_FOOTPRINT;
 
 use crate::ltl::Formula;
 use nalgebra::{DMatrix, DVector};
 use std::path::{Path, PathBuf};
-
-/// How far outside a region's boundary a point still carries its label, in
-/// metres: a point on the boundary (up to rounding) is in the region.
-pub const REGION_TOLERANCE: f64 = 1e-9;
 
 /// A named convex area of the workspace: an obstacle or a labelled region.
 #[derive(Debug, Clone)]
@@ -96,8 +96,24 @@ pub struct Cell {
     /// The planning constraint for "robot in this cell": the cell's half-planes,
     /// each moved inwards by the planner margin δ where that edge borders an
     /// obstacle, the workspace edge or a cell with other labels, so that a
-    /// planned position keeps δ of clearance and labels unambiguously.
+    /// planned position keeps δ of clearance, plus the cuts that keep
+    /// max(δ, [`LABEL_GAP`]) from every region the cell is not in and δ from
+    /// every obstacle where the edges do not (see [`boundary`]).
     pub inner: Vec<HalfPlane>,
+}
+
+impl Cell {
+    /// Whether a robot anywhere in this cell's planning polygon is `in` the
+    /// area by the boundary rule ([`World::in_area`]): a region exactly when
+    /// the cell lies in it, an obstacle never. The encoder and the
+    /// relaxation read a cell's atoms from here, and the planning polygon
+    /// ([`Cell::inner`]) is built so that the re-check's labels agree.
+    pub fn in_area(&self, area: crate::ltl::AreaRef) -> bool {
+        match area {
+            crate::ltl::AreaRef::Region(r) => self.labels.contains(&r),
+            crate::ltl::AreaRef::Obstacle(_) => false,
+        }
+    }
 }
 
 /// A convex piece of free space made of whole cells: the convex hull of
@@ -277,16 +293,35 @@ impl World {
     }
 
     /// The cell containing robot `robot`'s start position; on a boundary
-    /// shared by several cells, the one in which it lies deepest.
+    /// shared by several cells, the deepest of those whose labels are the
+    /// start's own by the boundary rule (a start on a region's edge is in
+    /// the region, so it starts in the region's cell).
     ///
     /// # Panics
     /// If `robot` is not an index into [`World::robots`], or if its start
-    /// lies in no cell, which loading rules out (only a hand-edited `World`
-    /// can have that).
+    /// lies in no such cell, which loading rules out (only a hand-edited
+    /// `World` can have that).
     pub fn start_cell(&self, robot: usize) -> usize {
         let r = &self.robots[robot];
-        self.cell_at(r.position(r.x0.as_slice()))
-            .unwrap_or_else(|| unreachable!("a loaded world's starts lie in cells"))
+        self.labelled_cell_at(r.position(r.x0.as_slice()))
+            .unwrap_or_else(|| {
+                unreachable!("a loaded world's starts lie in cells with their labels")
+            })
+    }
+
+    /// The deepest cell containing `p` (closed, tolerance 1e-9) whose
+    /// labels are those of `p` ([`World::labels_at`]); `None` outside the
+    /// free space, and where `p` touches a region that no cell holding it
+    /// lies in (a region's corner on the free space's edge).
+    pub fn labelled_cell_at(&self, p: [f64; 2]) -> Option<usize> {
+        let labels = self.labels_at(p);
+        self.cells
+            .iter()
+            .filter(|c| c.labels == labels)
+            .map(|c| (c.id, c.polygon.depth(p)))
+            .filter(|&(_, d)| d >= -1e-9)
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(id, _)| id)
     }
 
     /// The cell containing `p` (closed, tolerance 1e-9), the deepest one
@@ -300,8 +335,8 @@ impl World {
             .map(|(id, _)| id)
     }
 
-    /// Indices of the regions whose polygon contains `p` (closed, tolerance
-    /// 1e-9), from the region polygons themselves.
+    /// Indices of the regions whose polygon contains `p` (closed, by
+    /// [`boundary::in_region`]), from the region polygons themselves.
     pub fn labels_at(&self, p: [f64; 2]) -> Vec<usize> {
         self.regions_at(p).collect()
     }
@@ -309,24 +344,27 @@ impl World {
     /// [`World::labels_at`] without collecting, for callers that test every
     /// physics step and only keep the labels when they change.
     pub fn regions_at(&self, p: [f64; 2]) -> impl Iterator<Item = usize> + '_ {
-        (0..self.regions.len())
-            .filter(move |&k| self.regions[k].polygon.contains(p, REGION_TOLERANCE))
+        (0..self.regions.len()).filter(move |&k| boundary::in_region(&self.regions[k].polygon, p))
     }
 
     /// Whether a robot at `p` is `in` the area, by the one rule every
-    /// position-based judgement uses: a region is closed (its boundary, within
-    /// [`REGION_TOLERANCE`], counts as inside; the same test as
-    /// [`World::labels_at`]), an obstacle is open (only its interior counts).
+    /// position-based judgement uses ([`boundary`]): a region is closed (its
+    /// boundary, within [`REGION_TOLERANCE`], counts as inside; the same test
+    /// as [`World::labels_at`]), an obstacle is open (only deeper than
+    /// [`REGION_TOLERANCE`] inside counts).
     pub fn in_area(&self, area: crate::ltl::AreaRef, p: [f64; 2]) -> bool {
         match area {
-            crate::ltl::AreaRef::Region(r) => self.regions[r].polygon.contains(p, REGION_TOLERANCE),
-            crate::ltl::AreaRef::Obstacle(o) => self.obstacles[o].polygon.interior_contains(p, 0.0),
+            crate::ltl::AreaRef::Region(r) => boundary::in_region(&self.regions[r].polygon, p),
+            crate::ltl::AreaRef::Obstacle(o) => {
+                boundary::in_obstacle(&self.obstacles[o].polygon, p)
+            }
         }
     }
 
-    /// The first obstacle whose interior contains `p` (by more than 1e-9).
+    /// The first obstacle that contains `p` by the boundary rule
+    /// ([`boundary::in_obstacle`]).
     pub fn in_obstacle(&self, p: [f64; 2]) -> Option<usize> {
-        (0..self.obstacles.len()).find(|&k| self.obstacles[k].polygon.interior_contains(p, 1e-9))
+        (0..self.obstacles.len()).find(|&k| boundary::in_obstacle(&self.obstacles[k].polygon, p))
     }
 
     /// Index of the robot called `name`.

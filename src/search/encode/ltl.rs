@@ -94,11 +94,10 @@ impl Encoding<'_> {
 
     /// A literal equivalent to "robot i is in area" at step t.
     fn in_area(&mut self, i: usize, area: AreaRef, t: usize) -> Lit {
-        let AreaRef::Region(r) = area else {
-            return !self.true_lit; // obstacles are outside the cell graph
-        };
+        // A cell's atoms are the boundary rule's for every point of its
+        // planning polygon (`Cell::in_area`); no cell is in an obstacle.
         let cells: Vec<Lit> = (0..self.world.cells.len())
-            .filter(|&j| self.world.cells[j].labels.contains(&r))
+            .filter(|&j| self.world.cells[j].in_area(area))
             .map(|j| self.pi[i][t][j])
             .collect();
         self.or_equiv(&cells)

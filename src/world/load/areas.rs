@@ -138,6 +138,16 @@ pub(super) fn check_starts(ctx: &Ctx, world: &World, raw: &[RawRobot]) -> Result
                 ),
             ));
         }
+        if world.labelled_cell_at(p).is_none() {
+            return Err(ctx.err(
+                place,
+                format!(
+                    "robot `{name}` starts at {}, on the edge of a region whose free part does not reach that point \
+                     (a start on a region's edge is in the region); move the start off the region's edge",
+                    fmt_point(p)
+                ),
+            ));
+        }
         for (j, q) in starts.iter().enumerate() {
             let d = norm_inf([p[0] - q[0], p[1] - q[1]]);
             if d < world.epsilon {

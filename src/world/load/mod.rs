@@ -102,7 +102,7 @@ pub(crate) fn load(text: &str, file: &str, name: &str) -> Result<World, WorldErr
 
     // Only a lone robot's proposals are relaxed (`crate::search::relax`).
     let hulls = if robots.len() == 1 {
-        super::cells::hulls(&cells, &obstacle_polygons, planner.margin)
+        super::cells::hulls(&cells, &obstacle_polygons, &region_polygons, planner.margin)
     } else {
         vec![]
     };
