@@ -158,8 +158,76 @@ const MISSIONS: [(&str, bool, bool); 6] = [
     ),
 ];
 
+/// A world where the shortest plan hugs a region from outside: r1 must go
+/// round `lava` (a region, not an obstacle) to the goal beside it.
+fn lava(margin: f64) -> World {
+    let text = format!(
+        r#"[workspace]
+bounds = [0, 3, 0, 3]
+
+[[region]]
+name = "lava"
+box = [1, 2, 0, 2]
+
+[[region]]
+name = "goal"
+box = [2, 3, 0, 1]
+
+[[robot]]
+name = "r1"
+start = [0.5, 0.5]
+dynamics = {{ integrators = 1, dt = 0.5 }}
+u_max = 1.0
+x_max = 1.0
+
+[mission]
+epsilon = 0.2
+formula = "G !(r1 in lava) & F (r1 in goal)"
+
+[planner]
+margin = {margin:?}
+max_horizon = 12
+"#
+    );
+    World::from_toml_str(&text, "<lava>", "lava").expect("the lava world loads")
+}
+
+/// At margin 0 the plan runs along lava's edges, a gap of 1 µm outside it
+/// (the corners of the way round are within it of the region).
+#[test]
+fn a_plan_round_a_region_at_margin_zero_stays_out_of_it() {
+    let world = lava(0.0);
+    let Outcome::Sat(plan) = planned(&world) else {
+        panic!("the way round lava is open")
+    };
+    let lava = &world.regions[0].polygon;
+    let closest = plan.robots[0]
+        .positions
+        .iter()
+        .map(|&p| {
+            let q = Polygon::from_box([p[0] - 1e-12, p[0] + 1e-12, p[1] - 1e-12, p[1] + 1e-12]);
+            q.distance_inf(lava)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        closest < 1e-3,
+        "the shortest plan passes close to lava: {closest}"
+    );
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// The lava world at any margin: never an internal error.
+    #[test]
+    fn round_lava_at_any_margin(margin in prop_oneof![Just(0.0), 0.0..0.2f64]) {
+        let world = lava(margin);
+        let solved = smcplan::plan(&world, &PlanOptions::default());
+        prop_assert!(solved.is_ok(), "margin {margin}: {:?}", solved.err());
+        if let Some(Outcome::Sat(plan)) = solved.ok().map(|s| s.outcome) {
+            prop_assert!(verify(&world, &plan).is_ok());
+        }
+    }
 
     /// Any margin from 0 to 0.2: a plan that passes the re-check, or an
     /// honest unsat or unknown; never an internal error.

@@ -29,7 +29,7 @@ const DT: f64 = 0.5;
 const U_MAX: f64 = 1.0;
 const MAX_HORIZON: usize = 8;
 /// The default planning margin δ (docs/world-format.md).
-const MARGIN: f64 = 0.05;
+const MARGIN: f64 = 0.1;
 
 fn strip_world(formula: &str) -> World {
     let text = format!(
@@ -177,7 +177,7 @@ fn the_feasible_lassos_are_feasible() {
             assert!((w[1] - w[0]).abs() < DT * U_MAX, "{xs:?}: step too long");
         }
         for &x in &xs {
-            let inside = (0..3).any(|i| x > i as f64 + MARGIN && x < i as f64 + 1.0 - MARGIN);
+            let inside = (0..3).any(|i| x >= i as f64 + MARGIN && x <= i as f64 + 1.0 - MARGIN);
             assert!(
                 inside,
                 "{xs:?}: {x} is within the margin of a square's edge"
