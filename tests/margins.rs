@@ -7,11 +7,11 @@
 //!   polygon lies in its cell's regions, keeps the label gap from every
 //!   other region and the margin from every obstacle, and every hull keeps
 //!   the gap from the regions none of its members is in.
-//! - Planning: at margin 0, Fig. 1's reach-avoid with two integrators has
-//!   the exact minimal horizon (36; an independent MILP proves every smaller
-//!   one infeasible) and visit-2 plans; at random margins in [0, 0.2] small
-//!   worlds never give an internal error, and every plan passes the
-//!   re-check.
+//! - Planning: at margin 0, Fig. 1's reach-avoid with two integrators and
+//!   visit-2 have the exact minimal horizons (36 and 25; an independent
+//!   MILP proves every smaller one infeasible); at random margins in
+//!   [0, 0.2] small worlds never give an internal error, and every plan
+//!   passes the re-check.
 
 mod common;
 
@@ -49,10 +49,16 @@ fn fig1_reach_avoid_at_margin_zero_has_the_exact_horizon() {
     }
 }
 
+/// 25, the exact horizon: HiGHS on the MILP without margins or strips
+/// (`milp_highs.py --spec visit --k 2 --semantics lasso`) proves 24
+/// infeasible.
 #[test]
-fn fig1_visit_2_at_margin_zero_plans() {
+fn fig1_visit_2_at_margin_zero_has_the_exact_horizon() {
     let world = shipped_at_margin("fig1-visit-2.toml", 0.0);
-    assert!(matches!(planned(&world), Outcome::Sat(_)));
+    match planned(&world) {
+        Outcome::Sat(plan) => assert_eq!(plan.horizon, 25),
+        other => panic!("{other:?}"),
+    }
 }
 
 /// The planning polygon of a cell: the cell clipped by its half-planes.
@@ -115,7 +121,8 @@ proptest! {
             let Some(p) = p else { continue };
             for (r, region) in regions.iter().enumerate() {
                 if hull.members.iter().all(|&j| !cells[j].labels.contains(&r)) {
-                    prop_assert!(p.distance_inf(region) >= LABEL_GAP / 2.0);
+                    // The hull's own rounding, far below the tolerance.
+                    prop_assert!(p.distance_inf(region) >= LABEL_GAP / 2.0 * (1.0 - 1e-6));
                 }
             }
         }

@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smcplan::world::cells::decompose;
 use smcplan::world::dynamics::integrator_chain;
-use smcplan::world::{variants, Cell, Polygon, World};
+use smcplan::world::{variants, Cell, Polygon, World, LABEL_GAP};
 use std::path::PathBuf;
 
 fn worlds_dir() -> PathBuf {
@@ -347,15 +347,31 @@ fn check_cells(
                 );
             }
         }
-        // Inner half-planes: one per edge, the edge's own or moved in by the margin.
+        // Inner half-planes: one per edge, the edge's own or moved in by the
+        // margin, or moved further in by a cut that keeps a nearby area
+        // clear (`smcplan::world::boundary::keep_clear`, whose property is
+        // checked in tests/margins.rs), followed by the other cuts, each
+        // across no edge's direction (those move the edge instead).
         let edges = c.polygon.halfplanes();
-        assert_eq!(c.inner.len(), edges.len(), "{label}: cell {i}");
+        let near = |area: &Polygon| c.polygon.distance_inf(area) < margin.max(LABEL_GAP);
+        let cut = obstacles.iter().any(near)
+            || regions
+                .iter()
+                .enumerate()
+                .any(|(r, region)| !c.labels.contains(&r) && near(region));
+        assert!(c.inner.len() >= edges.len(), "{label}: cell {i}");
         for (h, e) in c.inner.iter().zip(&edges) {
             assert_eq!(h.normal, e.normal, "{label}: cell {i}");
             let moved = e.offset - h.offset;
             assert!(
-                moved.abs() < 1e-12 || (moved - margin).abs() < 1e-12,
+                moved.abs() < 1e-12 || (moved - margin).abs() < 1e-12 || (moved > 0.0 && cut),
                 "{label}: cell {i} edge moved by {moved}"
+            );
+        }
+        for cut in &c.inner[edges.len()..] {
+            assert!(
+                edges.iter().all(|e| e.normal != cut.normal),
+                "{label}: cell {i}: a cut along an edge"
             );
         }
     }

@@ -120,7 +120,8 @@ impl Cell {
 /// the planning polygons of a few adjacent cells (a cell and all its
 /// neighbours, a cell and one or two of them), grown by the cells it
 /// overlaps until it covers only its members, kept when those cells cover
-/// it and it keeps the margin from every obstacle. Where the mission does
+/// it, it keeps the margin from every obstacle and it keeps clear of the
+/// regions none of its members is in (see [`boundary`]). Where the mission does
 /// not care which cell a lone robot is in at a step, the planner relaxes
 /// "in this cell" to "in a hull holding it and the cells before and after
 /// it" (`crate::search::relax`): every member's planning polygon lies in the hull,
