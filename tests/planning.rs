@@ -18,6 +18,7 @@ use common::worlds::{load_shipped as load, shipped_dir};
 use proptest::prelude::*;
 use smcplan::ltl::AreaRef;
 use smcplan::search::convex::{guards_infeasible, Guard, Purpose};
+use smcplan::world::REGION_TOLERANCE;
 use smcplan::{LoopEnd, Outcome, Plan, PlanOptions, Solved, World};
 
 // ---------------------------------------------------------------------------
@@ -28,7 +29,7 @@ const DT: f64 = 0.5;
 const U_MAX: f64 = 1.0;
 const MAX_HORIZON: usize = 8;
 /// The default planning margin δ (docs/world-format.md).
-const MARGIN: f64 = 0.05;
+const MARGIN: f64 = 0.1;
 
 fn strip_world(formula: &str) -> World {
     let text = format!(
@@ -176,7 +177,7 @@ fn the_feasible_lassos_are_feasible() {
             assert!((w[1] - w[0]).abs() < DT * U_MAX, "{xs:?}: step too long");
         }
         for &x in &xs {
-            let inside = (0..3).any(|i| x > i as f64 + MARGIN && x < i as f64 + 1.0 - MARGIN);
+            let inside = (0..3).any(|i| x >= i as f64 + MARGIN && x <= i as f64 + 1.0 - MARGIN);
             assert!(
                 inside,
                 "{xs:?}: {x} is within the margin of a square's edge"
@@ -333,8 +334,10 @@ fn mission_holds(world: &World, plan: &Plan) -> bool {
         |i, t, area| {
             let p = plan.robots[i].positions[t];
             match area {
-                AreaRef::Region(r) => world.regions[r].polygon.contains(p, 1e-9),
-                AreaRef::Obstacle(o) => world.obstacles[o].polygon.interior_contains(p, 0.0),
+                AreaRef::Region(r) => world.regions[r].polygon.contains(p, REGION_TOLERANCE),
+                AreaRef::Obstacle(o) => world.obstacles[o]
+                    .polygon
+                    .interior_contains(p, REGION_TOLERANCE),
             }
         },
     )
