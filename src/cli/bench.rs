@@ -6,13 +6,15 @@
 //! [`smcplan::plan::verify`] and prints one [`row::Row`] per instance (text,
 //! or JSON lines with `--json`, and CSV with `--csv`) with the paper's time
 //! beside it, then a one-line summary per table. With world files it times
-//! those instead, in the same form.
+//! those instead, in the same form; with `--random N`, N random missions on
+//! small generated worlds ([`random`]).
 //!
 //! A benchmark, not a test: it prints figures and asserts nothing about
 //! time. A row whose plan fails the re-check is a failure (status `failed`,
 //! no time), and makes the exit code 1.
 
 mod progress;
+mod random;
 mod row;
 mod sim;
 mod tables;
@@ -31,18 +33,36 @@ use tables::{Family, Paper};
 pub struct BenchArgs {
     /// World files to time instead of the paper's tables.
     worlds: Vec<PathBuf>,
+    /// Time N random missions (formulas over every operator on the regions of
+    /// small generated worlds with one obstacle) instead of the paper's tables.
+    #[arg(long, value_name = "N", conflicts_with_all = ["worlds", "table", "sim"])]
+    random: Option<usize>,
+    /// The seed of `--random`: a seed gives the same missions on any machine.
+    #[arg(long, default_value_t = 1, value_name = "S", requires = "random")]
+    seed: u64,
+    /// Robots per random mission, 1 to 3 (default: drawn per mission).
+    #[arg(long, value_name = "R", value_parser = clap::value_parser!(u8).range(1..=3), requires = "random")]
+    robots: Option<u8>,
+    /// Operator depth of the random formulas.
+    #[arg(long, default_value_t = 3, value_name = "D", value_parser = clap::value_parser!(u8).range(0..=8), requires = "random")]
+    depth: u8,
+    /// Write each random mission's world file into DIR (`random-s1-0.toml`, …),
+    /// to rerun one with `smcplan plan`.
+    #[arg(long, value_name = "DIR", requires = "random")]
+    emit: Option<PathBuf>,
     /// Only this table of the paper: 1, 2 or 3 (default: all three).
     #[arg(long, value_name = "T", value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "worlds")]
     table: Option<u8>,
     /// Only instances whose name contains this text (e.g. `cross/N=2/`, `k=2`).
     #[arg(long, value_name = "NAME")]
     filter: Option<String>,
-    /// Budget per instance and run, in seconds; a run out of time makes the row `unknown`.
-    #[arg(long, default_value_t = 120.0, value_name = "SECONDS")]
-    timeout: f64,
-    /// Runs per instance; the median run is reported.
-    #[arg(long, default_value_t = 3, value_name = "R")]
-    repeat: usize,
+    /// Budget per instance and run, in seconds; a run out of time makes the
+    /// row `unknown` [default: 120, 10 with --random].
+    #[arg(long, value_name = "SECONDS")]
+    timeout: Option<f64>,
+    /// Runs per instance; the median run is reported [default: 3, 1 with --random].
+    #[arg(long, value_name = "R")]
+    repeat: Option<usize>,
     /// Robot orders per instance: the world's own, then shuffles of its robots
     /// (fixed seeds), each run `--repeat` times; the median run over all is
     /// reported. Team searches are chaotic in the robots' order, which
@@ -85,6 +105,8 @@ enum Source {
     Generated(Family),
     /// A world file.
     File(PathBuf),
+    /// A world file's text (a random mission).
+    Text(String),
 }
 
 /// One instance to time.
@@ -102,7 +124,18 @@ fn jobs(args: &BenchArgs) -> Vec<Job> {
             .as_ref()
             .is_none_or(|f| name.contains(f.as_str()))
     };
-    if args.worlds.is_empty() {
+    if let Some(count) = args.random {
+        random::missions(count, args.seed, args.robots.map(usize::from), args.depth.into())
+            .into_iter()
+            .filter(|(name, _)| keep(name))
+            .map(|(name, text)| Job {
+                name,
+                table: None,
+                paper: Paper::Absent,
+                source: Source::Text(text),
+            })
+            .collect()
+    } else if args.worlds.is_empty() {
         tables::all()
             .into_iter()
             .filter(|i| args.table.is_none_or(|t| t == i.table) && keep(&i.name))
@@ -150,6 +183,12 @@ fn load(
                     shuffled_robots(&text, order as u64)
                         .map_err(|e| format!("{}: {e}", job.name))?
                 };
+                World::from_toml_str(&text, &job.name, &job.name)
+            }
+            Source::Text(text) if order == 0 => World::from_toml_str(text, &job.name, &job.name),
+            Source::Text(text) => {
+                let text = shuffled_robots(text, order as u64)
+                    .map_err(|e| format!("{}: {e}", job.name))?;
                 World::from_toml_str(&text, &job.name, &job.name)
             }
             Source::File(path) if order == 0 => World::from_file(path),
@@ -235,14 +274,17 @@ fn summary(table: Option<u8>, rows: &[Row]) -> String {
 /// (sat, unsat or unknown), 1 if a row failed (planner error or a plan that
 /// failed its re-check) or the sweep was interrupted, 2 for bad input.
 pub fn run(args: &BenchArgs) -> u8 {
-    if !(args.timeout.is_finite() && args.timeout > 0.0) || args.repeat == 0 || args.orders == 0 {
+    let random = args.random.is_some();
+    let timeout = args.timeout.unwrap_or(if random { 10.0 } else { 120.0 });
+    let repeat = args.repeat.unwrap_or(if random { 1 } else { 3 });
+    if !(timeout.is_finite() && timeout > 0.0) || repeat == 0 || args.orders == 0 {
         eprintln!(
             "error: --timeout must be a positive number of seconds, --repeat and --orders at least 1"
         );
         return EXIT_BAD_INPUT;
     }
     if args.sim {
-        return run_sim(args);
+        return run_sim(args, timeout, repeat);
     }
     let jobs = jobs(args);
     if args.list {
@@ -254,6 +296,18 @@ pub fn run(args: &BenchArgs) -> u8 {
     if jobs.is_empty() {
         eprintln!("error: no instance matches; `smcplan bench --list` names them");
         return EXIT_BAD_INPUT;
+    }
+    if let Some(dir) = &args.emit {
+        let texts: Vec<(String, String)> = jobs
+            .iter()
+            .filter_map(|j| match &j.source {
+                Source::Text(text) => Some((j.name.clone(), text.clone())),
+                _ => None,
+            })
+            .collect();
+        if !random::emit(dir, &texts) {
+            return EXIT_BAD_INPUT;
+        }
     }
     // Every world is loaded (and its cells computed) before any timing, so
     // that bad input stops the sweep before it starts.
@@ -270,7 +324,7 @@ pub fn run(args: &BenchArgs) -> u8 {
     };
     let interrupt = crate::common::interrupt_flag();
     let options = PlanOptions {
-        timeout: Some(Duration::from_secs_f64(args.timeout)),
+        timeout: Some(Duration::from_secs_f64(timeout)),
         interrupt: Some(interrupt.clone()),
         no_relax: args.no_relax,
         ..PlanOptions::default()
@@ -289,7 +343,11 @@ pub fn run(args: &BenchArgs) -> u8 {
     let mut group: Vec<Row> = vec![];
     let end_group = |group: &mut Vec<Row>, progress: &ProgressBar| {
         if let Some(first) = group.first() {
-            let line = summary(first.table, group);
+            let line = if random {
+                random::summary(group, timeout)
+            } else {
+                summary(first.table, group)
+            };
             progress.suspend(|| {
                 if args.json {
                     eprintln!("{line}");
@@ -306,18 +364,27 @@ pub fn run(args: &BenchArgs) -> u8 {
             end_group(&mut group, &progress);
         }
         if group.is_empty() && !args.json {
+            let title = match args.random {
+                Some(count) => random::title(
+                    count,
+                    args.seed,
+                    args.robots.map(usize::from),
+                    args.depth.into(),
+                ),
+                None => title(job.table).to_string(),
+            };
             progress.suspend(|| {
-                println!("\n{}\n{}", title(job.table), row::text_header());
+                println!("\n{title}\n{}", row::text_header());
             });
         }
-        let runs = args.repeat * world.len();
+        let runs = repeat * world.len();
         let row = row::measure(
             &job.name,
             job.table,
             job.paper,
             world,
             &options,
-            args.repeat,
+            repeat,
             |r| {
                 if runs > 1 {
                     progress.set_message(format!("{} run {r}/{runs}", job.name));
@@ -359,7 +426,7 @@ pub fn run(args: &BenchArgs) -> u8 {
 }
 
 /// `bench --sim`: one row per world, text or JSON lines.
-fn run_sim(args: &BenchArgs) -> u8 {
+fn run_sim(args: &BenchArgs, timeout: f64, repeat: usize) -> u8 {
     let worlds = if args.worlds.is_empty() {
         sim::default_worlds()
     } else {
@@ -379,14 +446,14 @@ fn run_sim(args: &BenchArgs) -> u8 {
     if !args.json {
         println!(
             "Execution and logging, median of {} runs\n{}",
-            args.repeat,
+            repeat,
             sim::text_header()
         );
     }
     let mut failed = false;
     for world in &worlds {
         progress.set_message(world.name.clone());
-        let row = sim::measure(world, Duration::from_secs_f64(args.timeout), args.repeat);
+        let row = sim::measure(world, Duration::from_secs_f64(timeout), repeat);
         progress.inc(1);
         progress.suspend(|| match &row {
             // A row is plain data, which always serialises.

@@ -8,6 +8,7 @@ mod display;
 mod ident;
 mod lex;
 pub mod parse;
+pub mod random;
 pub mod semantics;
 
 pub use ident::is_identifier;

@@ -19,6 +19,7 @@ pub mod cells;
 pub mod dynamics;
 pub mod geometry;
 mod load;
+pub mod random;
 pub mod variants;
 
 pub use geometry::{HalfPlane, Polygon, PolygonError};
