@@ -270,3 +270,59 @@ fn sim_of_an_unsat_world_skips_it() {
         "{stderr}"
     );
 }
+
+/// `--random`: a fixed seed's missions, every one answered (sat and
+/// re-checked, or unsat), the summary counting them, and `--emit` writing
+/// world files that `plan` reruns to the same answer.
+#[test]
+fn random_missions_are_answered_and_emitted() {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let emit = dir.path().to_str().expect("a UTF-8 temporary path");
+    let run = smcplan([
+        "bench", "--random", "8", "--seed", "5", "--depth", "2", "--timeout", "20", "--json",
+        "--emit", emit,
+    ]);
+    assert_eq!(run.code, Some(0), "{}\n{}", run.stdout, run.stderr);
+    let rows: Vec<Value> = run
+        .stdout
+        .lines()
+        .map(|line| serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}")))
+        .collect();
+    assert_eq!(rows.len(), 8, "{}", run.stdout);
+    let (mut sat, mut unsat) = (0, 0);
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(row["instance"], format!("random/s=5/{i}"));
+        assert!(row["table"].is_null(), "{row}");
+        match row["status"].as_str() {
+            Some("sat") => {
+                assert_eq!(row["recheck"], true, "{row}");
+                sat += 1;
+            }
+            Some("unsat") => unsat += 1,
+            _ => panic!("not answered: {row}"),
+        }
+        let world = dir.path().join(format!("random-s5-{i}.toml"));
+        let plan = smcplan([
+            "plan".as_ref(),
+            world.as_os_str(),
+            "--json".as_ref(),
+            "--timeout".as_ref(),
+            "20".as_ref(),
+        ]);
+        let answer: Value = serde_json::from_str(&plan.stdout)
+            .unwrap_or_else(|e| panic!("{e}: {}\n{}", plan.stdout, plan.stderr));
+        assert_eq!(answer["status"], row["status"], "{}", world.display());
+        assert_eq!(answer["horizon"], row["horizon"], "{}", world.display());
+    }
+    let line = run
+        .stderr
+        .lines()
+        .find(|l| l.starts_with("random: "))
+        .unwrap_or_else(|| panic!("no summary: {}", run.stderr));
+    assert!(
+        line.starts_with("random: 8/8 answered within 20 s; median ")
+            && line.ends_with(&format!("; {sat} sat, {unsat} unsat, 0 unknown, 0 failed")),
+        "{line}"
+    );
+    assert!(sat > 0 && unsat > 0, "seed 5 draws both answers: {line}");
+}

@@ -85,9 +85,11 @@ fn attempt(rng: &mut ChaCha8Rng, label: &str, draw: Draw) -> Option<String> {
     }
     let mut starts: Vec<[f64; 2]> = vec![];
     for _ in 0..robots {
-        // Starts on a 0.1 m grid strictly inside the workspace.
-        let p = [0.1 * (1 + below(rng, 29)) as f64, 0.1 * (1 + below(rng, 29)) as f64];
-        let p = [(p[0] * 10.0).round() / 10.0, (p[1] * 10.0).round() / 10.0];
+        // Starts at odd multiples of 0.1 m, strictly inside the workspace and
+        // off every box edge (those lie on the 0.2 m grid): a start on a
+        // region's edge tests the boundary rule, not the search.
+        let odd = |rng: &mut ChaCha8Rng| (2 * below(rng, 15) + 1) as f64 / 10.0;
+        let p = [odd(rng), odd(rng)];
         let far = starts
             .iter()
             .all(|q| (p[0] - q[0]).abs().max((p[1] - q[1]).abs()) >= EPSILON_M + 0.1);
