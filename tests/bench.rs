@@ -279,8 +279,18 @@ fn random_missions_are_answered_and_emitted() {
     let dir = tempfile::tempdir().expect("a temporary directory");
     let emit = dir.path().to_str().expect("a UTF-8 temporary path");
     let run = smcplan([
-        "bench", "--random", "8", "--seed", "5", "--depth", "2", "--timeout", "20", "--json",
-        "--emit", emit,
+        "bench",
+        "--random",
+        "8",
+        "--seed",
+        "5",
+        "--depth",
+        "2",
+        "--timeout",
+        "20",
+        "--json",
+        "--emit",
+        emit,
     ]);
     assert_eq!(run.code, Some(0), "{}\n{}", run.stdout, run.stderr);
     let rows: Vec<Value> = run

@@ -25,7 +25,9 @@ const SQUARE_STARTS: [[f64; 2]; 3] = [[1.5, 0.5], [1.5, 2.5], [0.5, 1.5]];
 
 /// The world of issue 36: a 3 m square, a central obstacle, regions in the
 /// four corners (a south-west, b south-east, c north-west, d north-east),
-/// behind cells too narrow for the margin on some sides.
+/// behind cells too narrow for the margin on some sides. The horizon limit
+/// grows with the integrators (a chain of three needs 19 steps for b, a,
+/// then d).
 fn square(robots: usize, integrators: usize, formula: &str) -> World {
     let mut text = String::from(
         "[workspace]\nbounds = [0.0, 3.0, 0.0, 3.0]\n\
@@ -41,7 +43,8 @@ fn square(robots: usize, integrators: usize, formula: &str) -> World {
     }
     robots_text(&mut text, &SQUARE_STARTS[..robots], integrators);
     text.push_str(&format!(
-        "[mission]\nepsilon = 0.2\nformula = \"{formula}\"\n[planner]\nmax_horizon = 14\n"
+        "[mission]\nepsilon = 0.2\nformula = \"{formula}\"\n[planner]\nmax_horizon = {}\n",
+        10 * integrators + 4
     ));
     World::from_toml_str(&text, "square", "square").unwrap_or_else(|e| panic!("{formula}: {e}"))
 }
@@ -79,9 +82,19 @@ fn resimulate(world: &World, plan: &Plan) {
     let tol = 1e-6;
     let l = plan.horizon;
     for (robot, rp) in world.robots.iter().zip(&plan.robots) {
-        assert_eq!((rp.states.len(), rp.inputs.len()), (l + 1, l), "{}", rp.name);
+        assert_eq!(
+            (rp.states.len(), rp.inputs.len()),
+            (l + 1, l),
+            "{}",
+            rp.name
+        );
         for (x, want) in rp.states[0].iter().zip(robot.x0.iter()) {
-            assert!((x - want).abs() <= tol, "{}: x_0 = {:?}", rp.name, rp.states[0]);
+            assert!(
+                (x - want).abs() <= tol,
+                "{}: x_0 = {:?}",
+                rp.name,
+                rp.states[0]
+            );
         }
         for t in 0..l {
             let x = nalgebra::DVector::from_column_slice(&rp.states[t]);
@@ -104,7 +117,12 @@ fn resimulate(world: &World, plan: &Plan) {
             let [x0, x1, y0, y1] = world.workspace;
             assert!(x0 - tol <= p[0] && p[0] <= x1 + tol && y0 - tol <= p[1] && p[1] <= y1 + tol);
             for o in &world.obstacles {
-                assert!(!o.polygon.interior_contains(p, tol), "{}: in {} at {t}", rp.name, o.name);
+                assert!(
+                    !o.polygon.interior_contains(p, tol),
+                    "{}: in {} at {t}",
+                    rp.name,
+                    o.name
+                );
             }
         }
         if let Some(k) = plan.loop_start {
@@ -119,7 +137,12 @@ fn resimulate(world: &World, plan: &Plan) {
             for b in &plan.robots[i + 1..] {
                 let (p, q) = (a.positions[t], b.positions[t]);
                 let d = (p[0] - q[0]).abs().max((p[1] - q[1]).abs());
-                assert!(d >= world.epsilon - tol, "{} and {} at {t}: {d}", a.name, b.name);
+                assert!(
+                    d >= world.epsilon - tol,
+                    "{} and {} at {t}: {d}",
+                    a.name,
+                    b.name
+                );
             }
         }
     }
@@ -134,14 +157,23 @@ fn assert_sat(world: &World) -> Plan {
         panic!("`{}`: {:?}", world.formula_text, solved.outcome)
     };
     resimulate(world, &plan);
-    let holds = formula_holds(&world.formula, plan.horizon + 1, plan.loop_start, |i, t, area| {
-        let p = plan.robots[i].positions[t];
-        match area {
-            AreaRef::Region(r) => world.regions[r].polygon.contains(p, 1e-9),
-            AreaRef::Obstacle(o) => world.obstacles[o].polygon.interior_contains(p, 0.0),
-        }
-    });
-    assert!(holds, "`{}` does not hold on the plan's lasso", world.formula_text);
+    let holds = formula_holds(
+        &world.formula,
+        plan.horizon + 1,
+        plan.loop_start,
+        |i, t, area| {
+            let p = plan.robots[i].positions[t];
+            match area {
+                AreaRef::Region(r) => world.regions[r].polygon.contains(p, 1e-9),
+                AreaRef::Obstacle(o) => world.obstacles[o].polygon.interior_contains(p, 0.0),
+            }
+        },
+    );
+    assert!(
+        holds,
+        "`{}` does not hold on the plan's lasso",
+        world.formula_text
+    );
     plan
 }
 
@@ -226,50 +258,63 @@ fn assert_unsat(world: &World) {
     );
 }
 
-/// The patterns for one robot r1 in the square world.
-const ONE_ROBOT: &[&str] = &[
+/// The patterns for one robot r1 in the square world, each with the
+/// integrators per axis of its run beyond one (two for the longest plans).
+const ONE_ROBOT: &[(&str, usize)] = &[
     // Absence (avoid c) with existence.
-    "G !(r1 in c) & F (r1 in d)",
+    ("G !(r1 in c) & F (r1 in d)", 3),
     // Universality after the first step.
-    "X G !(r1 in a | r1 in c)",
+    ("X G !(r1 in a | r1 in c)", 3),
     // Existence.
-    "F (r1 in c)",
+    ("F (r1 in c)", 2),
     // Bounded existence: b in at most one stretch, and at least once.
-    "F (r1 in b) & G ((r1 in b) -> ((r1 in b) U G !(r1 in b)))",
+    (
+        "F (r1 in b) & G ((r1 in b) -> ((r1 in b) U G !(r1 in b)))",
+        3,
+    ),
     // Response.
-    "F (r1 in a) & G ((r1 in a) -> F (r1 in d))",
+    ("F (r1 in a) & G ((r1 in a) -> F (r1 in d))", 2),
     // Precedence: d only after b.
-    "F (r1 in d) & (!(r1 in d) U (r1 in b))",
+    ("F (r1 in d) & (!(r1 in d) U (r1 in b))", 3),
     // Chain precedence: d only after b, then a.
-    "F (r1 in d) & (!(r1 in d) U ((r1 in b) & (!(r1 in d) U (r1 in a))))",
+    (
+        "F (r1 in d) & (!(r1 in d) U ((r1 in b) & (!(r1 in d) U (r1 in a))))",
+        2,
+    ),
     // Chain response: every a is followed by b and then d.
-    "F (r1 in a) & G ((r1 in a) -> F ((r1 in b) & F (r1 in d)))",
+    (
+        "F (r1 in a) & G ((r1 in a) -> F ((r1 in b) & F (r1 in d)))",
+        2,
+    ),
     // Persistence (issue 36), also behind an X and written with U.
-    "F G (r1 in c)",
-    "X F G (r1 in c)",
-    "F (((r1 in d) & (r1 in c)) U F (r1 in c))",
+    ("F G (r1 in c)", 3),
+    ("X F G (r1 in c)", 3),
+    ("F (((r1 in d) & (r1 in c)) U F (r1 in c))", 3),
     // Recurrence.
-    "G F (r1 in a) & G F (r1 in d)",
+    ("G F (r1 in a) & G F (r1 in d)", 2),
     // Stability: once in d, always in d.
-    "F (r1 in d) & G ((r1 in d) -> G (r1 in d))",
+    ("F (r1 in d) & G ((r1 in d) -> G (r1 in d))", 3),
     // U/R nestings.
-    "X (F ((r1 in a) R (r1 in c)))",
-    "((!(r1 in c)) U (r1 in b)) U (r1 in d)",
-    "(r1 in d) R (!(r1 in c) & F (r1 in b))",
-    "F G !(r1 in a | r1 in b | r1 in c | r1 in d) & F (r1 in c)",
+    ("X (F ((r1 in a) R (r1 in c)))", 3),
+    ("((!(r1 in c)) U (r1 in b)) U (r1 in d)", 2),
+    ("(r1 in d) R (!(r1 in c) & F (r1 in b))", 3),
+    (
+        "F G !(r1 in a | r1 in b | r1 in c | r1 in d) & F (r1 in c)",
+        3,
+    ),
 ];
 
 #[test]
 fn one_robot_patterns_one_integrator() {
-    for formula in ONE_ROBOT {
+    for (formula, _) in ONE_ROBOT {
         assert_sat(&square(1, 1, formula));
     }
 }
 
 #[test]
 fn one_robot_patterns_two_and_three_integrators() {
-    for (i, formula) in ONE_ROBOT.iter().enumerate() {
-        assert_sat(&square(1, 2 + i % 2, formula));
+    for &(formula, integrators) in ONE_ROBOT {
+        assert_sat(&square(1, integrators, formula));
     }
 }
 
@@ -302,15 +347,27 @@ fn unsat_patterns_have_no_lasso_of_cells() {
         // Existence against universality.
         (1, 2, "F (r1 in c) & G (r1 in a)"),
         // Bounded existence of b against recurrence on both sides of it.
-        (1, 1, "G ((r1 in b) -> ((r1 in b) U G !(r1 in b))) & G F (r1 in a) & G F (r1 in c)"),
+        (
+            1,
+            1,
+            "G ((r1 in b) -> ((r1 in b) U G !(r1 in b))) & G F (r1 in a) & G F (r1 in c)",
+        ),
         // Response that cannot be answered.
         (1, 3, "G ((r1 in a) -> F (r1 in c)) & G !(r1 in b)"),
         // Persistence in two disjoint places.
         (1, 1, "F G (r1 in a) & F G (r1 in c)"),
         // Stability against recurrence.
-        (1, 2, "G ((r1 in b) -> G (r1 in b)) & F (r1 in b) & G F (r1 in a)"),
+        (
+            1,
+            2,
+            "G ((r1 in b) -> G (r1 in b)) & F (r1 in b) & G F (r1 in a)",
+        ),
         // Precedence between robots that cannot hold: r2 never reaches a.
-        (2, 1, "F (r1 in c) & (!(r1 in c) U (r2 in a)) & G !(r2 in b)"),
+        (
+            2,
+            1,
+            "F (r1 in c) & (!(r1 in c) U (r2 in a)) & G !(r2 in b)",
+        ),
         (2, 2, "G F (r2 in a) & G !(r2 in b)"),
         // U/R nesting: a must hold until c, which is two cells away.
         (1, 1, "(r1 in a) U (r1 in c)"),
@@ -330,7 +387,8 @@ fn the_enumeration_finds_satisfiable_missions() {
         (1, "G F (r1 in a) & G F (r1 in c)"),
         (2, "F (r1 in c) & F (r2 in a)"),
     ] {
-        let world = strip(robots, 1, formula, 6);
+        // A round trip a → c → a takes at least eight steps of 0.5 m.
+        let world = strip(robots, 1, formula, 10);
         assert!(some_cell_lasso_satisfies(&world), "`{formula}`");
         assert_sat(&world);
     }

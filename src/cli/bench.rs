@@ -125,16 +125,21 @@ fn jobs(args: &BenchArgs) -> Vec<Job> {
             .is_none_or(|f| name.contains(f.as_str()))
     };
     if let Some(count) = args.random {
-        random::missions(count, args.seed, args.robots.map(usize::from), args.depth.into())
-            .into_iter()
-            .filter(|(name, _)| keep(name))
-            .map(|(name, text)| Job {
-                name,
-                table: None,
-                paper: Paper::Absent,
-                source: Source::Text(text),
-            })
-            .collect()
+        random::missions(
+            count,
+            args.seed,
+            args.robots.map(usize::from),
+            args.depth.into(),
+        )
+        .into_iter()
+        .filter(|(name, _)| keep(name))
+        .map(|(name, text)| Job {
+            name,
+            table: None,
+            paper: Paper::Absent,
+            source: Source::Text(text),
+        })
+        .collect()
     } else if args.worlds.is_empty() {
         tables::all()
             .into_iter()

@@ -169,7 +169,26 @@ mod tests {
                 assert!((3..=4).contains(&world.regions.len()));
             }
         }
-        let other = world_text(8, 0, "t", Draw { robots: None, depth: 2 });
-        assert_ne!(other, world_text(7, 0, "t", Draw { robots: None, depth: 2 }));
+        let other = world_text(
+            8,
+            0,
+            "t",
+            Draw {
+                robots: None,
+                depth: 2,
+            },
+        );
+        assert_ne!(
+            other,
+            world_text(
+                7,
+                0,
+                "t",
+                Draw {
+                    robots: None,
+                    depth: 2
+                }
+            )
+        );
     }
 }
