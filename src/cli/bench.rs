@@ -275,6 +275,19 @@ fn summary(table: Option<u8>, rows: &[Row]) -> String {
     line
 }
 
+/// `--emit DIR`: writes the random missions' world files; false, after
+/// saying why, when one cannot be written.
+fn emit(dir: &std::path::Path, jobs: &[Job]) -> bool {
+    let texts: Vec<(String, String)> = jobs
+        .iter()
+        .filter_map(|j| match &j.source {
+            Source::Text(text) => Some((j.name.clone(), text.clone())),
+            _ => None,
+        })
+        .collect();
+    random::emit(dir, &texts)
+}
+
 /// Runs the benchmark; returns the exit code: 0 when every row went through
 /// (sat, unsat or unknown), 1 if a row failed (planner error or a plan that
 /// failed its re-check) or the sweep was interrupted, 2 for bad input.
@@ -302,17 +315,8 @@ pub fn run(args: &BenchArgs) -> u8 {
         eprintln!("error: no instance matches; `smcplan bench --list` names them");
         return EXIT_BAD_INPUT;
     }
-    if let Some(dir) = &args.emit {
-        let texts: Vec<(String, String)> = jobs
-            .iter()
-            .filter_map(|j| match &j.source {
-                Source::Text(text) => Some((j.name.clone(), text.clone())),
-                _ => None,
-            })
-            .collect();
-        if !random::emit(dir, &texts) {
-            return EXIT_BAD_INPUT;
-        }
+    if args.emit.as_ref().is_some_and(|dir| !emit(dir, &jobs)) {
+        return EXIT_BAD_INPUT;
     }
     // Every world is loaded (and its cells computed) before any timing, so
     // that bad input stops the sweep before it starts.
