@@ -22,6 +22,7 @@ pub mod cells;
 pub mod dynamics;
 pub mod geometry;
 mod load;
+pub mod random;
 pub mod variants;
 
 pub use boundary::{LABEL_GAP, REGION_TOLERANCE};
