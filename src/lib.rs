@@ -8,7 +8,8 @@
 //! infeasibility certificates) → [`plan`](mod@plan) (the returned lasso and
 //! its independent re-check). Execution and judgement follow: [`sim`] (the
 //! plan executed in rigid-body physics, every physics step checked) →
-//! [`verdict`](mod@verdict) (ψ and the safety facts on the executed run) →
+//! [`verdict`](mod@verdict) (ψ and the safety facts on the executed run, with
+//! its [`robustness`] ρ in metres) →
 //! [`log`] (MCAP run logs, read back by [`Log`]) → [`render`] (figures of a
 //! run, as in the paper's Figs. 1–3). Beside them: [`report`] (the JSON
 //! answer of `plan --json`), [`output`] (the one atomic writer every output
@@ -70,6 +71,7 @@ pub mod palette;
 pub mod plan;
 pub mod render;
 pub mod report;
+pub mod robustness;
 pub mod search;
 pub mod sim;
 pub mod verdict;

@@ -251,13 +251,14 @@ impl<'a> Scene<'a> {
         }
         match self.verdict {
             Some(v) if v.satisfied() => format!(
-                "{}: the executed run satisfies the mission",
-                self.world.name
+                "{}: the executed run satisfies the mission (ρ = {:+.3} m)",
+                self.world.name, v.robustness.value
             ),
             Some(v) => format!(
-                "{}: the executed run violates the mission ({} findings)",
+                "{}: the executed run violates the mission ({} findings; ρ = {:+.3} m)",
                 self.world.name,
-                v.violations.len()
+                v.violations.len(),
+                v.robustness.value
             ),
             None => self.world.name.clone(),
         }

@@ -11,6 +11,7 @@
 //! happened, that a `G F φ` does not recur in the loop).
 
 use crate::ltl::{holds_on_lasso, Atom, Formula, Vocabulary};
+use crate::robustness::{robustness, Robustness};
 use crate::sim::{Execution, Extreme, RobotFacts, Violated, Violation};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
@@ -60,6 +61,11 @@ pub struct Verdict {
     pub physics_step: f64,
     /// Simulated seconds.
     pub duration: f64,
+    /// How far the run is from failing, in metres: > 0 exactly when
+    /// [`Verdict::satisfied`] (see [`crate::robustness`]). Zero when read from
+    /// a log written before it was recorded.
+    #[serde(default)]
+    pub robustness: Robustness,
 }
 
 impl Verdict {
@@ -115,6 +121,7 @@ pub fn verdict(world: &World, execution: &Execution) -> Verdict {
         dt: execution.dt,
         physics_step: execution.step,
         duration: execution.duration(),
+        robustness: robustness(world, execution),
     }
 }
 
@@ -355,6 +362,15 @@ impl fmt::Display for Verdict {
         for v in &self.violations {
             writeln!(f, "  {}", describe(v, self.dt))?;
         }
+        let r = &self.robustness;
+        writeln!(
+            f,
+            "  robustness ρ = {} m, set by {} (mission {} m, safety {} m)",
+            signed_metres(r.value),
+            r.limited_by,
+            signed_metres(r.mission),
+            signed_metres(r.safety)
+        )?;
         let loop_text = match self.loop_sample {
             Some(k) => format!(
                 "looping back to sample {k}, after {} extra pass{} of the loop",
@@ -410,6 +426,16 @@ fn metres(v: f64) -> String {
         format!("{v:.4}")
     } else {
         format!("{v:.2e}")
+    }
+}
+
+/// A signed length for people: [`metres`] with its sign always shown.
+fn signed_metres(v: f64) -> String {
+    let text = metres(v);
+    if v >= 0.0 {
+        format!("+{text}")
+    } else {
+        text
     }
 }
 

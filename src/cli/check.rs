@@ -36,6 +36,7 @@ pub fn run(args: &CheckArgs) -> u8 {
         let out = serde_json::json!({
             "log": args.log.display().to_string(),
             "satisfied": verdict.satisfied(),
+            "robustness": verdict.robustness.value,
             "agrees_with_recorded": agrees,
             "verdict": verdict,
         });

@@ -110,6 +110,12 @@ pub const TOPICS: &[TopicDoc] = &[
         encoding: "json",
         count: "D",
     },
+    TopicDoc {
+        topic: "/mission/robustness",
+        schema: plot::ROBUSTNESS_SCHEMA_NAME,
+        encoding: "json",
+        count: "D",
+    },
 ];
 
 use crate::plan::Plan;
@@ -224,8 +230,9 @@ pub const PLAN_ATTACHMENT: &str = "plan.json";
 /// Metadata record of the run: `format`, `smcplan` (version), `world` (name),
 /// `options` (JSON of [`crate::SimOptions`]).
 pub const RUN_METADATA: &str = "smcplan.run";
-/// Metadata record of the verdict: `satisfied` (`true`/`false`) and
-/// `verdict` (JSON of [`crate::Verdict`]).
+/// Metadata record of the verdict: `satisfied` (`true`/`false`),
+/// `robustness` (ρ in metres, [`crate::robustness`]) and `verdict` (JSON of
+/// [`crate::Verdict`]).
 pub const VERDICT_METADATA: &str = "smcplan.verdict";
 /// The schema name of the robot state messages.
 pub const STATE_SCHEMA_NAME: &str = "smcplan.RobotState";

@@ -15,7 +15,12 @@
 //!   (in order of first appearance in ψ), then every named proposition of
 //!   `[mission.propositions]`, each with its truth value (1 or 0) at the
 //!   robots' executed positions; a Plot path is
-//!   `/mission/propositions.values[0].value`.
+//!   `/mission/propositions.values[0].value`;
+//! - [`ROBUSTNESS_TOPIC`] `/mission/robustness` ([`ROBUSTNESS_SCHEMA_NAME`]):
+//!   the robustness of ψ on the executed lasso from the latest sample at or
+//!   before t (`mission`, m; its value at t = 0 is the run's mission ρ) and the
+//!   safety margin at this frame (`safety`: the smallest footprint clearance
+//!   and ∞-norm separation minus ε, m), see [`crate::robustness`].
 
 use super::writer::{ChannelId, ChannelSpec, Sink};
 use super::LogError;
@@ -35,6 +40,10 @@ pub const PAIR_SCHEMA_NAME: &str = "smcplan.PairSeparation";
 pub const PROPOSITIONS_SCHEMA_NAME: &str = "smcplan.Propositions";
 /// The topic of the propositions' truth values.
 pub const PROPOSITIONS_TOPIC: &str = "/mission/propositions";
+/// Schema name of the robustness over time.
+pub const ROBUSTNESS_SCHEMA_NAME: &str = "smcplan.Robustness";
+/// The topic of the robustness over time.
+pub const ROBUSTNESS_TOPIC: &str = "/mission/robustness";
 
 /// The topic of robot `name`'s metrics.
 pub fn metrics_topic(name: &str) -> String {
@@ -142,6 +151,24 @@ pub fn propositions_schema() -> Value {
     )
 }
 
+/// The JSON Schema of [`ROBUSTNESS_TOPIC`] messages.
+pub fn robustness_schema() -> Value {
+    with(
+        schema_header(
+            ROBUSTNESS_SCHEMA_NAME,
+            "The mission's robustness from the latest sample on, and the safety margin, at one display frame of an smcplan run",
+        ),
+        json!({
+            "t": { "type": "number", "description": "simulation time (s)" },
+            "mission": { "type": "number",
+                "description": "robustness of ψ on the executed lasso from the latest sample at or before t (m; > 0: ψ holds from there)" },
+            "safety": { "type": "number",
+                "description": "smallest footprint clearance (obstacles, workspace) and ∞-norm separation minus ε at this frame (m)" }
+        }),
+        &["t", "mission", "safety"],
+    )
+}
+
 fn json_channel(topic: String, name: &str, schema: &Value) -> ChannelSpec {
     ChannelSpec {
         topic,
@@ -195,6 +222,9 @@ pub struct Plots {
     metrics: Vec<ChannelId>,
     pairs: Vec<(usize, usize, ChannelId)>,
     propositions: Option<ChannelId>,
+    robustness: Option<ChannelId>,
+    /// The mission's robustness from each executed sample on.
+    profile: Vec<f64>,
     footprints: Vec<SharedShape>,
     obstacles: Vec<SharedShape>,
     walls: Vec<(Pose, SharedShape)>,
@@ -224,6 +254,13 @@ impl Recorder for Plots {
             &propositions_schema(),
         );
         self.propositions = Some(out.channel(&spec)?);
+        let spec = json_channel(
+            ROBUSTNESS_TOPIC.into(),
+            ROBUSTNESS_SCHEMA_NAME,
+            &robustness_schema(),
+        );
+        self.robustness = Some(out.channel(&spec)?);
+        self.profile = crate::robustness::mission_profile(world, run.execution);
         self.footprints = footprint_shapes(world);
         self.obstacles = obstacle_shapes(world);
         self.walls = walls(world.workspace);
@@ -262,6 +299,8 @@ impl Recorder for Plots {
             .iter()
             .map(|p| Pose::translation(p[0], p[1]))
             .collect();
+        // The safety margin at this frame, over every robot and pair.
+        let mut margin = f64::INFINITY;
         for (i, &channel) in self.metrics.iter().enumerate() {
             let p = positions[i];
             let labels = world.labels_at(p);
@@ -276,6 +315,7 @@ impl Recorder for Plots {
                 .iter()
                 .map(|(pose, wall)| clearance(&poses[i], footprint, pose, &**wall))
                 .fold(f64::INFINITY, f64::min);
+            margin = margin.min(workspace).min(obstacle.unwrap_or(f64::INFINITY));
             let reference = frames[i].reference;
             let error = (p[0] - reference[0]).abs().max((p[1] - reference[1]).abs());
             let message = json!({
@@ -297,6 +337,7 @@ impl Recorder for Plots {
                 &poses[b],
                 &*self.footprints[b],
             );
+            margin = margin.min(distance - world.epsilon);
             let message = json!({
                 "t": t,
                 "distance": distance,
@@ -320,6 +361,11 @@ impl Recorder for Plots {
                 }
             }
             let message = json!({ "t": t, "values": values });
+            out.write(channel, ns, message.to_string().as_bytes())?;
+        }
+        if let Some(channel) = self.robustness {
+            let sample = (f / run.execution.steps_per_sample).min(self.profile.len() - 1);
+            let message = json!({ "t": t, "mission": self.profile[sample], "safety": margin });
             out.write(channel, ns, message.to_string().as_bytes())?;
         }
         Ok(())

@@ -159,6 +159,10 @@ pub fn write_run(
         VERDICT_METADATA,
         BTreeMap::from([
             ("satisfied".to_string(), run.verdict.satisfied().to_string()),
+            (
+                "robustness".to_string(),
+                run.verdict.robustness.value.to_string(),
+            ),
             ("verdict".to_string(), verdict),
         ]),
     )?;

@@ -8,11 +8,13 @@ mod display;
 mod ident;
 mod lex;
 pub mod parse;
+pub mod robustness;
 pub mod semantics;
 
 pub use ident::is_identifier;
 pub(crate) use ident::{ends_ident, is_ident_start, KEYWORDS};
 pub use parse::{parse, Vocabulary};
+pub use robustness::robustness_on_lasso;
 pub use semantics::{holds_for_every_completion, holds_on_lasso};
 
 /// A syntax or name error in a formula, with the 1-based column (in characters) where it was found.

@@ -21,8 +21,9 @@
 
 use super::{Atom, Formula};
 
-/// A formula in negation normal form, borrowing the original atoms.
-enum Nnf<'f> {
+/// A formula in negation normal form, borrowing the original atoms (shared
+/// with the quantitative semantics in [`super::robustness`]).
+pub(super) enum Nnf<'f> {
     Const(bool),
     /// An atom, and whether it appears positively.
     Atom(&'f Atom, bool),
@@ -35,7 +36,7 @@ enum Nnf<'f> {
 
 /// Negation normal form of `formula` (negated when `negate`): ¬X a = X ¬a,
 /// ¬(a U b) = ¬a R ¬b, ¬(a R b) = ¬a U ¬b, De Morgan for `&` and `|`.
-fn nnf(formula: &Formula, negate: bool) -> Nnf<'_> {
+pub(super) fn nnf(formula: &Formula, negate: bool) -> Nnf<'_> {
     fn both<'f>(a: &'f Formula, b: &'f Formula, negate: bool) -> (Box<Nnf<'f>>, Box<Nnf<'f>>) {
         (Box::new(nnf(a, negate)), Box::new(nnf(b, negate)))
     }
