@@ -83,3 +83,77 @@ pub fn verdict_exit(verdict: &smcplan::Verdict) -> u8 {
         EXIT_VIOLATED
     }
 }
+
+/// The uncertainty model of an execution, as options of `run` and
+/// `validate` (each of `validate`'s is one of `run`'s, so that a trial
+/// replays alone); see `smcplan::sim::uncertainty`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct UncertaintyArgs {
+    /// Standard deviation of random disturbance forces (N per axis; robots have mass 1 kg).
+    #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
+    pub noise: f64,
+    /// Each robot's mass is drawn in [1 − R, 1 + R] kg; the controller assumes 1 kg.
+    #[arg(long, value_name = "R", default_value_t = 0.0)]
+    pub mass_error: f64,
+    /// Each robot's actuator gain is drawn in [1 − R, 1 + R].
+    #[arg(long, value_name = "R", default_value_t = 0.0)]
+    pub gain_error: f64,
+    /// Standard deviation of the noise on the position the feedback sees (m per axis).
+    #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
+    pub sensor_noise: f64,
+    /// Input delay, in physics steps.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub delay: usize,
+    /// Each robot starts up to D m (per axis) from the plan's start, in free space.
+    #[arg(long, value_name = "D", default_value_t = 0.0)]
+    pub start_error: f64,
+}
+
+impl UncertaintyArgs {
+    /// `options` with this model.
+    pub fn apply(&self, options: smcplan::SimOptions) -> smcplan::SimOptions {
+        smcplan::SimOptions {
+            noise_sigma: self.noise,
+            mass_error: self.mass_error,
+            gain_error: self.gain_error,
+            sensor_noise: self.sensor_noise,
+            delay: self.delay,
+            start_error: self.start_error,
+            ..options
+        }
+    }
+
+    /// The options of `smcplan run` that give this model (those that are on).
+    pub fn run_args(&self) -> Vec<String> {
+        let mut out = vec![];
+        let mut add = |name: &str, on: bool, value: String| {
+            if on {
+                out.push(name.to_string());
+                out.push(value);
+            }
+        };
+        add("--noise", self.noise != 0.0, self.noise.to_string());
+        add(
+            "--mass-error",
+            self.mass_error != 0.0,
+            self.mass_error.to_string(),
+        );
+        add(
+            "--gain-error",
+            self.gain_error != 0.0,
+            self.gain_error.to_string(),
+        );
+        add(
+            "--sensor-noise",
+            self.sensor_noise != 0.0,
+            self.sensor_noise.to_string(),
+        );
+        add("--delay", self.delay != 0, self.delay.to_string());
+        add(
+            "--start-error",
+            self.start_error != 0.0,
+            self.start_error.to_string(),
+        );
+        out
+    }
+}

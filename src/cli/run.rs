@@ -1,7 +1,7 @@
 //! `smcplan run` (plan or load a plan, execute it in physics, log it, judge
 //! it) and `smcplan check` (judge a recorded run again from its log alone).
 
-use crate::common::{verdict_exit, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_VIOLATED};
+use crate::common::{verdict_exit, UncertaintyArgs, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_VIOLATED};
 use smcplan::log::{write_run, LogError, Run};
 use smcplan::render::RenderOptions;
 use smcplan::report::PlanReport;
@@ -29,10 +29,10 @@ pub struct RunArgs {
     /// Feed-forward only: no feedback on the tracking error.
     #[arg(long)]
     open_loop: bool,
-    /// Standard deviation of random disturbance forces (N per axis; robots have mass 1 kg).
-    #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
-    noise: f64,
-    /// Seed of the disturbance forces.
+    /// The uncertainty model (all off by default).
+    #[command(flatten)]
+    uncertainty: UncertaintyArgs,
+    /// Seed of the disturbance forces and of every draw of the uncertainty model.
     #[arg(long, value_name = "S", default_value_t = 0)]
     seed: u64,
     /// Physics rate in Hz (the step is dt / ⌈dt · rate⌉).
@@ -58,7 +58,7 @@ pub struct RunArgs {
 }
 
 /// Reads `--plan`: a `PlanReport` (status sat) or a bare plan.
-fn read_plan(path: &Path) -> Result<Plan, String> {
+pub fn read_plan(path: &Path) -> Result<Plan, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the plan ({e})", path.display()))?;
     if let Ok(report) = serde_json::from_str::<PlanReport>(&text) {
@@ -157,15 +157,14 @@ pub fn run(args: &RunArgs) -> u8 {
         eprintln!("warning: {}: {w}", args.world.display());
     }
     let interrupt = crate::common::interrupt_flag();
-    let options = SimOptions {
+    let options = args.uncertainty.apply(SimOptions {
         rate: args.rate,
         loops: args.loops,
         open_loop: args.open_loop,
-        noise_sigma: args.noise,
         seed: args.seed,
         interrupt: Some(interrupt.clone()),
         ..SimOptions::default()
-    };
+    });
     if let Err(e) = options.validate() {
         eprintln!("error: {e}");
         return EXIT_BAD_INPUT;
@@ -240,9 +239,11 @@ pub fn run(args: &RunArgs) -> u8 {
         let mut out = serde_json::json!({
             "world": world.name,
             "satisfied": verdict.satisfied(),
+            "robustness": verdict.robustness.value,
             "log": path.display().to_string(),
             "verdict": verdict,
             "sim_wall_seconds": execution.wall_seconds,
+            "draws": execution.draws,
         });
         if let Some(f) = &figure {
             out["figure"] = serde_json::json!(f.display().to_string());

@@ -19,7 +19,9 @@
 //! actuator would. `open_loop` drops the feedback.
 //!
 //! The lasso is executed: the prefix 0..L, then the loop (steps k−1..L)
-//! `loops` more times. Seeded Gaussian disturbance forces can be added.
+//! `loops` more times. Seeded Gaussian disturbance forces can be added, and
+//! the model errors of [`uncertainty`] (mass, actuator gain, start position,
+//! sensor noise, input delay).
 //!
 //! [`checks`] holds the safety checks; [`mod@reference`] the schedule and the
 //! continuous-time reference.
@@ -27,9 +29,11 @@
 pub mod checks;
 mod physics;
 pub mod reference;
+pub mod uncertainty;
 
 pub use checks::{Extreme, LabelChange, RobotFacts, SafetyReport, Violated, Violation};
 pub use reference::Schedule;
+pub use uncertainty::RobotDraw;
 
 use crate::plan::Plan;
 use crate::world::World;
@@ -69,8 +73,23 @@ pub struct SimOptions {
     /// Seconds each disturbance force is held before a new one is drawn
     /// (default 0.1; at least one physics step).
     pub noise_hold: f64,
-    /// Seed of the disturbance generator (ChaCha8).
+    /// Seed of the disturbance generator (ChaCha8) and of every draw of
+    /// [`uncertainty`].
     pub seed: u64,
+    /// Each robot's mass is drawn uniformly in [1 − R, 1 + R] times the
+    /// nominal [`ROBOT_MASS`] (default 0; R < 1).
+    pub mass_error: f64,
+    /// Each robot's actuator gain is drawn uniformly in [1 − R, 1 + R]
+    /// (default 0; R < 1).
+    pub gain_error: f64,
+    /// Standard deviation in m of the Gaussian noise on the position the
+    /// feedback sees, per axis and physics step (default 0).
+    pub sensor_noise: f64,
+    /// Physics steps between a command and its effect (default 0).
+    pub delay: usize,
+    /// Each robot starts up to this far (m, per axis, uniform) from the
+    /// plan's start, in free space (default 0).
+    pub start_error: f64,
     /// Set from elsewhere (Ctrl-C) to stop the execution with [`SimError::Interrupted`].
     #[serde(skip)]
     pub interrupt: Option<Arc<AtomicBool>>,
@@ -88,6 +107,11 @@ impl Default for SimOptions {
             noise_sigma: 0.0,
             noise_hold: 0.1,
             seed: 0,
+            mass_error: 0.0,
+            gain_error: 0.0,
+            sensor_noise: 0.0,
+            delay: 0,
+            start_error: 0.0,
             interrupt: None,
         }
     }
@@ -113,6 +137,8 @@ impl SimOptions {
             ("velocity gain", self.velocity_gain),
             ("first-order gain", self.first_order_gain),
             ("noise sigma", self.noise_sigma),
+            ("sensor noise", self.sensor_noise),
+            ("start error", self.start_error),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(&format!("the {name} must be a finite number ≥ 0"));
@@ -120,6 +146,16 @@ impl SimOptions {
         }
         if !(self.noise_hold.is_finite() && self.noise_hold > 0.0) {
             return bad("the noise hold time must be a positive number of seconds");
+        }
+        for (name, r) in [("mass", self.mass_error), ("gain", self.gain_error)] {
+            if !(r.is_finite() && (0.0..1.0).contains(&r)) {
+                return bad(&format!(
+                    "the {name} error must be a number in [0, 1) (a relative error)"
+                ));
+            }
+        }
+        if self.delay > 10_000 {
+            return bad("the input delay must be at most 10000 physics steps");
         }
         if self.loops > 1000 {
             return bad("at most 1000 loop repetitions");
@@ -213,6 +249,8 @@ pub struct Execution {
     pub safety: SafetyReport,
     /// Wall-clock seconds of the execution and its checks (0 when rebuilt from a log).
     pub wall_seconds: f64,
+    /// What each robot drew from the uncertainty model, in world order.
+    pub draws: Vec<RobotDraw>,
 }
 
 impl Execution {
@@ -308,6 +346,7 @@ impl Execution {
             robots,
             safety: monitor.finish(),
             wall_seconds: 0.0,
+            draws: uncertainty::draw(world, plan, options),
         })
     }
 }
@@ -408,7 +447,8 @@ pub fn execute(world: &World, plan: &Plan, options: &SimOptions) -> Result<Execu
     let references: Vec<Reference> = (0..world.robots.len())
         .map(|i| Reference::new(plan, i, orders[i], &schedule))
         .collect();
-    let mut sim = physics::Sim::new(world, plan, &orders, h, options);
+    let draws = uncertainty::draw(world, plan, options);
+    let mut sim = physics::Sim::new(world, plan, &orders, h, options, &draws);
     let mut monitor = checks::Monitor::new(world, n, &schedule.pass_ends, schedule.loop_entry);
     let mut traces: Vec<RobotTrace> = world
         .robots
@@ -458,5 +498,6 @@ pub fn execute(world: &World, plan: &Plan, options: &SimOptions) -> Result<Execu
         robots: traces,
         safety: monitor.finish(),
         wall_seconds: started.elapsed().as_secs_f64(),
+        draws,
     })
 }

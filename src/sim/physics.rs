@@ -1,6 +1,7 @@
 //! The rapier2d world of an execution and the tracking law of each robot.
 
 use super::reference::{chain_state, Reference};
+use super::uncertainty::{generator, stream, RobotDraw};
 use super::{checks, Frame, SimOptions, ROBOT_MASS, WORKSPACE};
 use crate::plan::Plan;
 use crate::world::World;
@@ -10,7 +11,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rapier2d_f64::prelude::{
     ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, Vector,
 };
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 
 /// What a collider is, for naming contacts.
 #[derive(Debug, Clone, Copy)]
@@ -34,6 +35,10 @@ struct Body {
     /// Derivatives 2..K−1 of the actuator, `[x'', y'', x''', y''', …]` (empty for K ≤ 2).
     actuator: Vec<f64>,
     command: Command,
+    /// The actuator gain the body's command is multiplied by.
+    gain: f64,
+    /// Commands decided but not yet applied (the input delay).
+    pending: VecDeque<[f64; 2]>,
 }
 
 /// The physics of one execution.
@@ -54,6 +59,11 @@ pub(super) struct Sim {
     noise_every: usize,
     noise: Vec<[f64; 2]>,
     rng: ChaCha8Rng,
+    /// Standard deviation of the sensed position's noise (m).
+    sensor_sigma: f64,
+    sensor_rng: ChaCha8Rng,
+    /// Physics steps between a command and its effect.
+    delay: usize,
 }
 
 impl Sim {
@@ -65,6 +75,7 @@ impl Sim {
         orders: &[usize],
         h: f64,
         options: &SimOptions,
+        draws: &[RobotDraw],
     ) -> Sim {
         let mut pw = PhysicsWorld::new();
         let mut solids = HashMap::new();
@@ -95,19 +106,20 @@ impl Sim {
         for (i, robot) in world.robots.iter().enumerate() {
             let order = orders[i];
             let x0 = &plan.robots[i].states[0];
+            let offset = draws[i].start_offset;
             let velocity = if order >= 2 {
                 Vector::new(x0[2], x0[3])
             } else {
                 Vector::ZERO
             };
             let body = RigidBodyBuilder::dynamic()
-                .translation(Vector::new(x0[0], x0[1]))
+                .translation(Vector::new(x0[0] + offset[0], x0[1] + offset[1]))
                 .linvel(velocity)
                 .lock_rotations()
                 .can_sleep(false)
                 .linear_damping(0.0);
             let collider = ColliderBuilder::cuboid(robot.footprint, robot.footprint)
-                .mass(ROBOT_MASS)
+                .mass(draws[i].mass)
                 .friction(0.0)
                 .restitution(0.0);
             let (handle, collider) = pw.insert(body, collider);
@@ -118,6 +130,8 @@ impl Sim {
                 u_max: robot.u_max,
                 actuator: if order >= 3 { x0[4..].to_vec() } else { vec![] },
                 command: Command::default(),
+                gain: draws[i].gain,
+                pending: VecDeque::new(),
             });
         }
         let noise_every = ((options.noise_hold / h).round() as usize).max(1);
@@ -136,6 +150,9 @@ impl Sim {
             names: world.robots.iter().map(|r| r.name.clone()).collect(),
             obstacle_names: world.obstacles.iter().map(|o| o.name.clone()).collect(),
             rng: ChaCha8Rng::seed_from_u64(options.seed),
+            sensor_sigma: options.sensor_noise,
+            sensor_rng: generator(options.seed, stream::SENSOR),
+            delay: options.delay,
             bodies,
         }
     }
@@ -165,6 +182,14 @@ impl Sim {
             let p = body.translation();
             let v = body.linvel();
             let (p, v) = ([p.x, p.y], [v.x, v.y]);
+            // What the feedback sees: the position with sensor noise.
+            let mut sensed = p;
+            if self.sensor_sigma > 0.0 {
+                for s in &mut sensed {
+                    let z: f64 = StandardNormal.sample(&mut self.sensor_rng);
+                    *s += self.sensor_sigma * z;
+                }
+            }
             let (pr, vr) = reference.position_velocity(s, tau);
             let u = reference.input(s);
             let feedback = !self.open_loop;
@@ -173,12 +198,13 @@ impl Sim {
                 let mut cmd = [0.0; 2];
                 for a in 0..2 {
                     let fb = if feedback {
-                        self.k1 * (pr[a] - p[a])
+                        self.k1 * (pr[a] - sensed[a])
                     } else {
                         0.0
                     };
                     cmd[a] = (u[a] + fb).clamp(-b.u_max, b.u_max);
                 }
+                let cmd = delayed(&mut b.pending, cmd, self.delay);
                 b.command.value = cmd;
                 state = p.to_vec();
                 input = cmd.to_vec();
@@ -193,13 +219,14 @@ impl Sim {
                 let mut fb = [0.0; 2];
                 for a in 0..2 {
                     if feedback {
-                        fb[a] = self.kp * (pr[a] - p[a]) + self.kd * (vr[a] - v[a]);
+                        fb[a] = self.kp * (pr[a] - sensed[a]) + self.kd * (vr[a] - v[a]);
                     }
                     cmd[a] = ff[a] + fb[a];
                     if b.order == 2 {
                         cmd[a] = cmd[a].clamp(-b.u_max, b.u_max);
                     }
                 }
+                let cmd = delayed(&mut b.pending, cmd, self.delay);
                 b.command.value = cmd;
                 let mut st = vec![p[0], p[1], v[0], v[1]];
                 if b.order >= 3 {
@@ -230,7 +257,7 @@ impl Sim {
             let body = &mut self.world.bodies[b.handle];
             body.reset_forces(true);
             let noise = Vector::new(self.noise[i][0], self.noise[i][1]);
-            let c = b.command.value;
+            let c = b.command.value.map(|x| x * b.gain);
             if b.order == 1 {
                 body.set_linvel(Vector::new(c[0], c[1]), true);
                 body.add_force(noise, true);
@@ -276,6 +303,18 @@ impl Sim {
         for c in &mut self.contacts {
             c.sort();
         }
+    }
+}
+
+/// The command to apply now when `cmd` was just decided and commands take
+/// `delay` physics steps to act: the one decided `delay` steps ago, zero
+/// before the first of them arrives.
+fn delayed(pending: &mut VecDeque<[f64; 2]>, cmd: [f64; 2], delay: usize) -> [f64; 2] {
+    pending.push_back(cmd);
+    if pending.len() > delay {
+        pending.pop_front().unwrap_or(cmd)
+    } else {
+        [0.0; 2]
     }
 }
 
