@@ -64,6 +64,7 @@
 //! parallel, and writes a JUnit report.
 #![warn(missing_docs)]
 
+pub mod campaign;
 pub mod log;
 pub mod ltl;
 pub mod output;

@@ -42,7 +42,7 @@ use std::sync::OnceLock;
 /// their own sans-serif font there.
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// The family name the font is registered under (plotters' `FontFamily::SansSerif`).
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 
 /// Smallest and largest accepted figure width or height in pixels.
 pub const SIZE_RANGE: std::ops::RangeInclusive<u32> = 100..=10_000;
@@ -339,7 +339,7 @@ impl Layout {
 }
 
 /// Registers [`FONT`] with plotters once per process.
-fn register_font() -> Result<(), RenderError> {
+pub(crate) fn register_font() -> Result<(), RenderError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok()
@@ -453,7 +453,7 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
     })
 }
 
-fn encode_png(pixels: &[u8], width: u32, height: u32) -> Result<Vec<u8>, png::EncodingError> {
+pub(crate) fn encode_png(pixels: &[u8], width: u32, height: u32) -> Result<Vec<u8>, png::EncodingError> {
     let mut out = Vec::new();
     {
         let mut encoder = png::Encoder::new(&mut out, width, height);

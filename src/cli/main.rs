@@ -11,6 +11,7 @@ mod plan;
 mod render;
 mod run;
 mod test;
+mod validate;
 
 #[derive(Parser)]
 #[command(
@@ -55,6 +56,15 @@ enum Command {
     /// Exit codes: 0 written, 2 bad input (not a complete run log, unknown
     /// extension, bad size; nothing is written), 3 internal error.
     Render(render::RenderArgs),
+    /// Validate a plan by a campaign of seeded trials under an uncertainty
+    /// model: the satisfaction rate with its Wilson 95 % interval, the
+    /// robustness ρ (m) of every trial, and the worst trials with the `run`
+    /// arguments that replay them.
+    ///
+    /// Exit codes: 0 done (with `--require P`: the interval's lower bound is
+    /// at least P), 1 the requirement is not met (or there is no plan), 2 bad
+    /// input, 3 internal error.
+    Validate(validate::ValidateArgs),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +77,7 @@ fn main() -> ExitCode {
         Command::Check(args) => ExitCode::from(check::run(&args)),
         Command::Test(args) => ExitCode::from(test::run(&args)),
         Command::Render(args) => ExitCode::from(render::run(&args)),
+        Command::Validate(args) => ExitCode::from(validate::run(&args)),
     }
 }
 

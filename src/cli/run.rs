@@ -80,12 +80,13 @@ pub fn read_plan(path: &Path) -> Result<Plan, String> {
 
 /// The plan to execute: read from `--plan` and re-checked against the
 /// world, or planned; `Err` is the exit code, with the reason printed.
-fn obtain_plan(
+pub fn obtain_plan(
     world: &World,
-    args: &RunArgs,
+    world_path: &Path,
+    plan_path: Option<&Path>,
     interrupt: &Arc<AtomicBool>,
 ) -> Result<(Plan, Option<Stats>), u8> {
-    match &args.plan {
+    match plan_path {
         Some(path) => {
             let plan = match read_plan(path) {
                 Ok(p) => p,
@@ -102,7 +103,7 @@ fn obtain_plan(
                 eprintln!(
                     "error: {}: the plan fails the independent re-check against {}:",
                     path.display(),
-                    args.world.display()
+                    world_path.display()
                 );
                 for p in problems {
                     eprintln!("  {p}");
@@ -119,7 +120,7 @@ fn obtain_plan(
             let solved = match smcplan::plan(world, &plan_options) {
                 Ok(s) => s,
                 Err(e) => {
-                    eprintln!("error: {}: {e}", args.world.display());
+                    eprintln!("error: {}: {e}", world_path.display());
                     return Err(EXIT_INTERNAL);
                 }
             };
@@ -180,7 +181,7 @@ pub fn run(args: &RunArgs) -> u8 {
         eprintln!("error: --live-wait must be a number of seconds ≥ 0");
         return EXIT_BAD_INPUT;
     }
-    let (plan, stats) = match obtain_plan(&world, args, &interrupt) {
+    let (plan, stats) = match obtain_plan(&world, &args.world, args.plan.as_deref(), &interrupt) {
         Ok(p) => p,
         Err(code) => return code,
     };
