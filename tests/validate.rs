@@ -84,7 +84,11 @@ fn a_campaign_records_every_trial_and_its_worst_replays_alone() {
     args.extend(["--json".into(), "--log".into(), log.display().to_string()]);
     let replay = smcplan(&args);
     let replayed = json(&replay);
-    assert!((rho(&replayed) - min).abs() <= 1e-9, "{} vs {min}", rho(&replayed));
+    assert!(
+        (rho(&replayed) - min).abs() <= 1e-9,
+        "{} vs {min}",
+        rho(&replayed)
+    );
     assert_eq!(replayed["satisfied"], worst["satisfied"]);
     let check = smcplan(["check", log.to_str().expect("a UTF-8 path"), "--json"]);
     assert!((rho(&json(&check)) - min).abs() <= 1e-9);
@@ -150,7 +154,11 @@ fn jobs_do_not_change_the_answer_and_the_worst_logs_are_kept() {
         .as_array()
         .expect("records")
         .iter()
-        .map(|r| r["draws"][0]["start_offset"][0].as_f64().expect("an offset"))
+        .map(|r| {
+            r["draws"][0]["start_offset"][0]
+                .as_f64()
+                .expect("an offset")
+        })
         .collect();
     assert!(offsets.iter().all(|d| d.abs() <= 0.1) && offsets[0] != offsets[1]);
     // The replay arguments name the plan file.
@@ -187,7 +195,11 @@ fn require_gates_on_the_lower_bound_and_bad_input_is_refused() {
     // 3 of 3: Wilson's lower bound is 3 / (3 + z²) ≈ 0.44.
     let met = with(&["--trials", "3", "--require", "0.4"]);
     assert_eq!(met.code, Some(0), "{}{}", met.stdout, met.stderr);
-    assert!(met.stdout.contains("3 of 3 trials satisfied"), "{}", met.stdout);
+    assert!(
+        met.stdout.contains("3 of 3 trials satisfied"),
+        "{}",
+        met.stdout
+    );
     assert_eq!(with(&["--trials", "3", "--require", "0.5"]).code, Some(1));
     for bad in [
         &["--require", "1.5"][..],

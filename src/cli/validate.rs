@@ -268,9 +268,10 @@ fn keep_worst(
             );
             return Err(EXIT_INTERNAL);
         }
-        let path = args
-            .keep_dir
-            .join(format!("{}-trial{}-seed{}.mcap", world.name, r.index, r.seed));
+        let path = args.keep_dir.join(format!(
+            "{}-trial{}-seed{}.mcap",
+            world.name, r.index, r.seed
+        ));
         let run = Run {
             world,
             plan,
