@@ -29,7 +29,11 @@ pub fn write(
     rho.sort_by(f64::total_cmp);
     let title = format!(
         "{world}: {} of {} trials satisfied, rate {:.3} (95 % Wilson [{:.3}, {:.3}])",
-        summary.satisfied, summary.trials, summary.rate, summary.interval.low, summary.interval.high
+        summary.satisfied,
+        summary.trials,
+        summary.rate,
+        summary.interval.low,
+        summary.interval.high
     );
     let draw_error = |e: String| RenderError::Draw(e);
     let bytes = match format {
@@ -92,7 +96,10 @@ fn paint<DB: DrawingBackend>(
         steps.push((r, (i + 1) as f64 / n));
     }
     steps.push((hi + pad, if rho.is_empty() { 0.0 } else { 1.0 }));
-    chart.draw_series(std::iter::once(PathElement::new(steps, BLUE.stroke_width(2))))?;
+    chart.draw_series(std::iter::once(PathElement::new(
+        steps,
+        BLUE.stroke_width(2),
+    )))?;
     chart.draw_series(std::iter::once(PathElement::new(
         vec![(0.0, 0.0), (0.0, 1.0)],
         RED.stroke_width(2),

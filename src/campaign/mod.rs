@@ -168,7 +168,11 @@ pub fn summarize(records: &[TrialRecord]) -> Summary {
     Summary {
         trials: n,
         satisfied,
-        rate: if n == 0 { 0.0 } else { satisfied as f64 / n as f64 },
+        rate: if n == 0 {
+            0.0
+        } else {
+            satisfied as f64 / n as f64
+        },
         interval: Interval {
             method: "wilson".into(),
             level: 0.95,
@@ -246,13 +250,17 @@ fn first_violation(v: &Verdict) -> Option<FirstViolation> {
         what: format!("{}: {}", x.robot, x.what_in_words()),
         time: Some(x.start),
     });
-    let conjuncts = v.conjuncts.iter().filter(|c| !c.holds).map(|c| FirstViolation {
-        what: match &c.detail {
-            Some(d) => format!("`{}` fails: {d}", c.text),
-            None => format!("`{}` fails", c.text),
-        },
-        time: c.time,
-    });
+    let conjuncts = v
+        .conjuncts
+        .iter()
+        .filter(|c| !c.holds)
+        .map(|c| FirstViolation {
+            what: match &c.detail {
+                Some(d) => format!("`{}` fails: {d}", c.text),
+                None => format!("`{}` fails", c.text),
+            },
+            time: c.time,
+        });
     faults
         .chain(conjuncts)
         .min_by(|a, b| {
@@ -281,8 +289,7 @@ pub fn run(
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<TrialRecord>, SimError> {
     let next = AtomicUsize::new(0);
-    let slots: Mutex<Vec<Option<Result<TrialRecord, SimError>>>> =
-        Mutex::new(vec![None; trials]);
+    let slots: Mutex<Vec<Option<Result<TrialRecord, SimError>>>> = Mutex::new(vec![None; trials]);
     let failed = std::sync::atomic::AtomicBool::new(false);
     std::thread::scope(|scope| {
         for _ in 0..jobs.clamp(1, trials.max(1)) {
