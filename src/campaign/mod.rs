@@ -13,9 +13,11 @@
 //! summary as the whole. The satisfaction rate's 95 % confidence interval is
 //! Wilson's score interval ([`wilson`]).
 //!
-//! [`figure`] draws the empirical distribution of ρ.
+//! [`figure`] draws the empirical distribution of ρ; [`file`] is the result
+//! file and the merge of shard files.
 
 pub mod figure;
+pub mod file;
 
 use crate::plan::Plan;
 use crate::sim::{execute, Execution, RobotDraw, SimError, SimOptions};
@@ -275,27 +277,30 @@ fn first_violation(v: &Verdict) -> Option<FirstViolation> {
         })
 }
 
-/// Runs trials `0..trials` on `jobs` threads and returns their records in
-/// index order; `run_args(seed)` gives a trial's replay arguments and
+/// Runs the trials numbered `indices` (all of `0..trials`, or one shard's
+/// part of them) on `jobs` threads and returns their records in the order
+/// of `indices`; `run_args(seed)` gives a trial's replay arguments and
 /// `done()` is called after each trial (for a progress bar). The first
 /// error (an interrupt, a plan that does not fit) stops the campaign.
 pub fn run(
     world: &World,
     plan: &Plan,
     base: &SimOptions,
-    trials: usize,
+    indices: &[usize],
     jobs: usize,
     run_args: &(dyn Fn(u64) -> Vec<String> + Sync),
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<TrialRecord>, SimError> {
+    let trials = indices.len();
     let next = AtomicUsize::new(0);
     let slots: Mutex<Vec<Option<Result<TrialRecord, SimError>>>> = Mutex::new(vec![None; trials]);
     let failed = std::sync::atomic::AtomicBool::new(false);
     std::thread::scope(|scope| {
         for _ in 0..jobs.clamp(1, trials.max(1)) {
             scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= trials || failed.load(Ordering::Relaxed) {
+                let slot = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&i) = indices.get(slot) else { break };
+                if failed.load(Ordering::Relaxed) {
                     break;
                 }
                 let result = execute_trial(world, plan, base, i)
@@ -306,7 +311,7 @@ pub fn run(
                 // A worker that panicked poisons the lock; its panic ends
                 // the scope anyway, so the slots are not read then.
                 if let Ok(mut s) = slots.lock() {
-                    s[i] = Some(result);
+                    s[slot] = Some(result);
                 }
                 done();
             });

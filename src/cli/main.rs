@@ -7,6 +7,7 @@ use std::process::ExitCode;
 mod bench;
 mod check;
 mod common;
+mod merge;
 mod plan;
 mod render;
 mod run;
@@ -65,6 +66,14 @@ enum Command {
     /// at least P), 1 the requirement is not met (or there is no plan), 2 bad
     /// input, 3 internal error.
     Validate(validate::ValidateArgs),
+    /// Combine the shard files of a campaign (`validate --shard I/N --out FILE`)
+    /// into the file the unsharded campaign writes: the same records, the same
+    /// summary, byte for byte.
+    ///
+    /// Exit codes: 0 merged (and `--require`, if the campaign had it, met),
+    /// 1 the requirement is not met, 2 bad input (a missing, damaged or
+    /// mismatched shard file; nothing is written), 3 internal error.
+    Merge(merge::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -78,6 +87,7 @@ fn main() -> ExitCode {
         Command::Test(args) => ExitCode::from(test::run(&args)),
         Command::Render(args) => ExitCode::from(render::run(&args)),
         Command::Validate(args) => ExitCode::from(validate::run(&args)),
+        Command::Merge(args) => ExitCode::from(merge::run(&args)),
     }
 }
 

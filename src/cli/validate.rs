@@ -14,8 +14,10 @@ use crate::common::{
 };
 use crate::run::obtain_plan;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use smcplan::campaign::{self, Summary, TrialRecord};
+use smcplan::campaign::file::{CampaignFile, KeptLog};
+use smcplan::campaign::{self, TrialRecord};
 use smcplan::log::{write_run, Run};
+use smcplan::shard::Shard;
 use smcplan::{SimError, SimOptions, World};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -72,6 +74,11 @@ pub struct ValidateArgs {
     /// least P (else 1).
     #[arg(long, value_name = "P")]
     require: Option<f64>,
+    /// Only shard I of N (e.g. `2/3`): the trials whose index is I−1 modulo
+    /// N, with their own summary. `smcplan merge` combines the N shard files
+    /// into exactly the unsharded campaign's file.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<Shard>,
 }
 
 impl ValidateArgs {
@@ -165,13 +172,14 @@ pub fn run(args: &ValidateArgs) -> u8 {
     let jobs = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
-    let bar = progress(args.trials);
+    let indices = args.shard.unwrap_or(Shard::WHOLE).select(0..args.trials);
+    let bar = progress(indices.len());
     let started = Instant::now();
     let records = campaign::run(
         &world,
         &plan,
         &options,
-        args.trials,
+        &indices,
         jobs,
         &|seed| args.run_args(seed),
         &|| bar.inc(1),
@@ -201,11 +209,11 @@ pub fn run(args: &ValidateArgs) -> u8 {
         }
     }
     let passed = args.require.map(|p| summary.interval.low >= p);
-    let answer = serde_json::json!({
-        "world": world.name,
-        "world_file": args.world.display().to_string(),
-        "mission": world.formula_text,
-        "campaign": {
+    let answer = CampaignFile {
+        world: world.name.clone(),
+        world_file: args.world.display().to_string(),
+        mission: world.formula_text.clone(),
+        campaign: serde_json::json!({
             "trials": args.trials,
             "seed": args.seed,
             "plan": args.plan.as_ref().map(|p| p.display().to_string()),
@@ -218,15 +226,25 @@ pub fn run(args: &ValidateArgs) -> u8 {
             "loops": args.loops,
             "rate": args.rate,
             "open_loop": args.open_loop,
-        },
-        "summary": summary,
-        "require": args.require,
-        "passed": passed,
-        "records": records,
-        "kept_logs": kept.iter().map(|(i, p)| serde_json::json!({ "index": i, "log": p.display().to_string() })).collect::<Vec<_>>(),
-        "plot": args.plot.as_ref().map(|p| p.display().to_string()),
-    });
-    let text = format!("{answer:#}\n");
+            "keep_worst": args.keep_worst,
+        }),
+        shard: args.shard.map(|s| s.to_string()),
+        summary,
+        require: args.require,
+        passed,
+        crc32: 0,
+        records,
+        kept_logs: kept
+            .iter()
+            .map(|(index, p)| KeptLog {
+                index: *index,
+                log: p.display().to_string(),
+            })
+            .collect(),
+        plot: args.plot.as_ref().map(|p| p.display().to_string()),
+    }
+    .sealed();
+    let text = campaign_text(&answer);
     if let Some(out) = &args.out {
         if !write_output(out, text.as_bytes()) {
             return EXIT_BAD_INPUT;
@@ -235,9 +253,22 @@ pub fn run(args: &ValidateArgs) -> u8 {
     if args.json {
         print!("{text}");
     } else {
-        print_summary(args, &world, &summary, &records, &kept, seconds, jobs);
+        print_campaign(&answer, Some((seconds, jobs)));
     }
-    match passed {
+    campaign_exit(&answer)
+}
+
+/// A campaign file's text: pretty JSON and a newline, the same bytes for the
+/// same campaign (`merge` writes its result through this too).
+pub fn campaign_text(file: &CampaignFile) -> String {
+    // A struct of numbers, strings and JSON values always serialises.
+    let json = serde_json::to_string_pretty(file).expect("a campaign file serialises");
+    format!("{json}\n")
+}
+
+/// The exit code of a campaign: 1 when `--require` was not met, else 0.
+pub fn campaign_exit(file: &CampaignFile) -> u8 {
+    match file.passed {
         Some(false) => EXIT_FAILED,
         _ => EXIT_OK,
     }
@@ -290,34 +321,23 @@ fn keep_worst(
     Ok(kept)
 }
 
-/// The campaign for people.
-fn print_summary(
-    args: &ValidateArgs,
-    world: &World,
-    summary: &Summary,
-    records: &[TrialRecord],
-    kept: &[(usize, PathBuf)],
-    seconds: f64,
-    jobs: usize,
-) {
+/// The campaign for people; `timing` is (seconds, threads) when it ran here.
+pub fn print_campaign(file: &CampaignFile, timing: Option<(f64, usize)>) {
+    let summary = &file.summary;
+    let shard = file
+        .shard
+        .as_ref()
+        .map_or(String::new(), |s| format!(" (shard {s})"));
     println!(
-        "{}: {} of {} trials satisfied: rate {:.3}, 95 % Wilson interval [{:.3}, {:.3}]",
-        world.name,
+        "{}{shard}: {} of {} trials satisfied: rate {:.3}, 95 % Wilson interval [{:.3}, {:.3}]",
+        file.world,
         summary.satisfied,
         summary.trials,
         summary.rate,
         summary.interval.low,
         summary.interval.high
     );
-    let model = args.uncertainty.run_args();
-    println!(
-        "  uncertainty: {}",
-        if model.is_empty() {
-            "none".to_string()
-        } else {
-            model.join(" ")
-        }
-    );
+    println!("  uncertainty: {}", uncertainty_in_words(&file.campaign));
     if let Some(r) = &summary.robustness {
         println!(
             "  robustness ρ (m): min {:+.4}, 5 % {:+.4}, median {:+.4}, mean {:+.4}, max {:+.4}",
@@ -326,7 +346,9 @@ fn print_summary(
     }
     println!("  lowest ρ:");
     for w in &summary.worst {
-        let record = &records[w.index];
+        let Some(record) = file.records.iter().find(|r| r.index == w.index) else {
+            continue;
+        };
         let what = match &record.first_violation {
             Some(v) => format!("violated: {}", v.what),
             None => format!("satisfied, ρ set by {}", record.limited_by),
@@ -337,14 +359,13 @@ fn print_summary(
         );
         println!("      replay: smcplan run {}", record.run_args.join(" "));
     }
-    for (i, p) in kept {
-        println!("  log of trial {i}: {}", p.display());
+    for k in &file.kept_logs {
+        println!("  log of trial {}: {}", k.index, k.log);
     }
-    if let Some(p) = &args.plot {
-        println!("  figure: {}", p.display());
+    if let Some(p) = &file.plot {
+        println!("  figure: {p}");
     }
-    if let Some(p) = args.require {
-        let ok = summary.interval.low >= p;
+    if let (Some(p), Some(ok)) = (file.require, file.passed) {
         println!(
             "  requirement: lower bound {:.3} {} {p}: {}",
             summary.interval.low,
@@ -352,10 +373,35 @@ fn print_summary(
             if ok { "met" } else { "NOT met" }
         );
     }
-    println!(
-        "  {} trials in {seconds:.2} s ({:.2} trials/s on {jobs} thread{})",
-        summary.trials,
-        summary.trials as f64 / seconds.max(1e-9),
-        if jobs == 1 { "" } else { "s" }
-    );
+    if let Some((seconds, jobs)) = timing {
+        println!(
+            "  {} trials in {seconds:.2} s ({:.2} trials/s on {jobs} thread{})",
+            summary.trials,
+            summary.trials as f64 / seconds.max(1e-9),
+            if jobs == 1 { "" } else { "s" }
+        );
+    }
+}
+
+/// The uncertainty model of a campaign's settings, as `run` options.
+fn uncertainty_in_words(settings: &serde_json::Value) -> String {
+    let on: Vec<String> = [
+        "noise",
+        "mass_error",
+        "gain_error",
+        "sensor_noise",
+        "delay",
+        "start_error",
+    ]
+    .iter()
+    .filter_map(|key| {
+        let v = settings.get(*key)?;
+        (v.as_f64() != Some(0.0)).then(|| format!("--{} {v}", key.replace('_', "-")))
+    })
+    .collect();
+    if on.is_empty() {
+        "none".into()
+    } else {
+        on.join(" ")
+    }
 }
