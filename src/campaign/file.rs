@@ -60,6 +60,10 @@ pub struct CampaignFile {
     pub kept_logs: Vec<KeptLog>,
     /// The figure of ρ, if one was drawn.
     pub plot: Option<String>,
+    /// The rounds of `--repair`, when it ran; the records and summary are
+    /// then the last round's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repair: Option<Vec<super::repair::Round>>,
 }
 
 impl CampaignFile {
@@ -204,6 +208,7 @@ pub fn merge(shards: &[ShardFile]) -> Result<CampaignFile, String> {
         crc32: 0,
         kept_logs,
         plot: None,
+        repair: None,
     }
     .sealed())
 }

@@ -18,6 +18,7 @@
 
 pub mod figure;
 pub mod file;
+pub mod repair;
 
 use crate::plan::Plan;
 use crate::sim::{execute, Execution, RobotDraw, SimError, SimOptions};
@@ -57,6 +58,10 @@ pub struct TrialRecord {
     pub robustness: f64,
     /// What sets ρ.
     pub limited_by: String,
+    /// The largest ∞-norm distance (m) of any robot from its planned
+    /// trajectory, at any physics step: what a repaired plan's margin must
+    /// absorb (`validate --repair`).
+    pub tracking_error: f64,
     /// The earliest fault or failing conjunct; `None` when satisfied.
     pub first_violation: Option<FirstViolation>,
     /// The arguments of `smcplan run` that replay it to the same result.
@@ -241,6 +246,12 @@ pub fn record(
         satisfied: verdict.satisfied(),
         robustness: verdict.robustness.value,
         limited_by: verdict.robustness.limited_by.clone(),
+        tracking_error: execution
+            .safety
+            .robots
+            .iter()
+            .map(|r| r.max_tracking_error.value)
+            .fold(0.0, f64::max),
         first_violation: first_violation(verdict),
         run_args,
     }

@@ -10,6 +10,7 @@ mod common;
 mod merge;
 mod plan;
 mod render;
+mod repair;
 mod run;
 mod test;
 mod validate;

@@ -27,7 +27,7 @@ use std::time::Instant;
 #[derive(clap::Args)]
 pub struct ValidateArgs {
     /// The world file (TOML; the format is in docs/world-format.md).
-    world: PathBuf,
+    pub world: PathBuf,
     /// Validate this plan (the JSON of `smcplan plan --out`) instead of
     /// planning once.
     #[arg(long, value_name = "FILE")]
@@ -37,7 +37,7 @@ pub struct ValidateArgs {
     uncertainty: UncertaintyArgs,
     /// Number of trials.
     #[arg(long, value_name = "N", default_value_t = 100)]
-    trials: usize,
+    pub trials: usize,
     /// Trial i runs with seed S + i.
     #[arg(long, value_name = "S", default_value_t = 0)]
     seed: u64,
@@ -53,7 +53,7 @@ pub struct ValidateArgs {
     /// Trials run in parallel (default: the machine's cores); the result
     /// does not depend on it.
     #[arg(long, value_name = "J")]
-    jobs: Option<usize>,
+    pub jobs: Option<usize>,
     /// Print the campaign as one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -73,12 +73,27 @@ pub struct ValidateArgs {
     /// Exit 0 only when the lower bound of the rate's 95 % interval is at
     /// least P (else 1).
     #[arg(long, value_name = "P")]
-    require: Option<f64>,
+    pub require: Option<f64>,
     /// Only shard I of N (e.g. `2/3`): the trials whose index is I−1 modulo
     /// N, with their own summary. `smcplan merge` combines the N shard files
     /// into exactly the unsharded campaign's file.
-    #[arg(long, value_name = "I/N")]
+    #[arg(long, value_name = "I/N", conflicts_with = "repair")]
     shard: Option<Shard>,
+    /// When the campaign fails `--require`, plan again with a larger margin
+    /// (and, for teams, a larger ε) from the tracking errors it measured,
+    /// and validate again, up to `--repair-rounds` times; the first world
+    /// that passes is written to WORLD_OUT (the trials' `run_args` replay
+    /// it). Needs `--require`; not with `--plan`.
+    #[arg(
+        long,
+        value_name = "WORLD_OUT",
+        requires = "require",
+        conflicts_with = "plan"
+    )]
+    pub repair: Option<PathBuf>,
+    /// The most repair rounds.
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub repair_rounds: usize,
 }
 
 impl ValidateArgs {
@@ -95,8 +110,8 @@ impl ValidateArgs {
     }
 
     /// The arguments of `smcplan run` that replay the trial seeded `seed`.
-    fn run_args(&self, seed: u64) -> Vec<String> {
-        let mut out = vec![self.world.display().to_string()];
+    pub fn run_args(&self, world: &std::path::Path, seed: u64) -> Vec<String> {
+        let mut out = vec![world.display().to_string()];
         if let Some(p) = &self.plan {
             out.extend(["--plan".to_string(), p.display().to_string()]);
         }
@@ -181,7 +196,7 @@ pub fn run(args: &ValidateArgs) -> u8 {
         &options,
         &indices,
         jobs,
-        &|seed| args.run_args(seed),
+        &|seed| args.run_args(&args.world, seed),
         &|| bar.inc(1),
     );
     bar.finish_and_clear();
@@ -197,7 +212,20 @@ pub fn run(args: &ValidateArgs) -> u8 {
             return EXIT_BAD_INPUT;
         }
     };
-    let summary = campaign::summarize(&records);
+    let mut summary = campaign::summarize(&records);
+    let mut rounds = None;
+    let mut world_file = args.world.clone();
+    let (mut world, mut plan, mut records) = (world, plan, records);
+    if let Some(world_out) = &args.repair {
+        let first = (world, plan, records, summary);
+        let repaired = match crate::repair::repair(args, world_out, first, &options, jobs) {
+            Ok(r) => r,
+            Err(code) => return code,
+        };
+        (world, plan, records, summary) = repaired.last;
+        rounds = Some(repaired.rounds);
+        world_file = repaired.world_file;
+    }
     let kept = match keep_worst(args, &world, &plan, &options, &records) {
         Ok(k) => k,
         Err(code) => return code,
@@ -211,7 +239,7 @@ pub fn run(args: &ValidateArgs) -> u8 {
     let passed = args.require.map(|p| summary.interval.low >= p);
     let answer = CampaignFile {
         world: world.name.clone(),
-        world_file: args.world.display().to_string(),
+        world_file: world_file.display().to_string(),
         mission: world.formula_text.clone(),
         campaign: serde_json::json!({
             "trials": args.trials,
@@ -242,6 +270,7 @@ pub fn run(args: &ValidateArgs) -> u8 {
             })
             .collect(),
         plot: args.plot.as_ref().map(|p| p.display().to_string()),
+        repair: rounds,
     }
     .sealed();
     let text = campaign_text(&answer);
@@ -358,6 +387,26 @@ pub fn print_campaign(file: &CampaignFile, timing: Option<(f64, usize)>) {
             w.index, w.seed, w.robustness
         );
         println!("      replay: smcplan run {}", record.run_args.join(" "));
+    }
+    for r in file.repair.iter().flatten() {
+        let found = match (r.horizon, r.rate, r.rate_low) {
+            (Some(l), Some(rate), Some(low)) => format!(
+                "L = {l}, rate {rate:.3} (lower bound {low:.3}), ρ min {:+.4} m, tracking error q95 {:.4} m",
+                r.rho_min.unwrap_or(f64::NAN),
+                r.tracking_q95.unwrap_or(f64::NAN)
+            ),
+            _ => r.status.clone(),
+        };
+        println!(
+            "  repair round {}: margin {:.4} m, ε {:.4} m: {found}{}",
+            r.round,
+            r.margin,
+            r.epsilon,
+            if r.passed { ": passes" } else { "" }
+        );
+    }
+    if file.repair.is_some() && !file.passed.unwrap_or(false) {
+        println!("  repair: no round passed; the campaign above is of the world as given");
     }
     for k in &file.kept_logs {
         println!("  log of trial {}: {}", k.index, k.log);
