@@ -214,3 +214,72 @@ fn require_gates_on_the_lower_bound_and_bad_input_is_refused() {
         assert!(r.stderr.starts_with("error: "), "{bad:?}: {}", r.stderr);
     }
 }
+
+#[test]
+fn falsification_finds_a_lower_rho_than_random_trials_with_the_same_budget() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let plan = dir.path().join("plan.json");
+    let planned = smcplan([
+        "plan",
+        "worlds/cross-2.toml",
+        "--out",
+        plan.to_str().expect("a UTF-8 path"),
+    ]);
+    assert_eq!(planned.code, Some(0), "{}", planned.stderr);
+    let campaign = |extra: &[&str]| {
+        let mut args = vec![
+            "validate",
+            "worlds/cross-2.toml",
+            "--plan",
+            plan.to_str().expect("a UTF-8 path"),
+            "--trials",
+            "40",
+            "--seed",
+            "1",
+            "--gain-error",
+            "0.1",
+            "--keep-dir",
+            dir.path().to_str().expect("a UTF-8 path"),
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let run = smcplan(&args);
+        assert_eq!(run.code, Some(0), "{}", run.stderr);
+        json(&run)
+    };
+    let random = campaign(&[]);
+    assert_eq!(
+        random["summary"]["satisfied"], 40,
+        "the plan passes 40 random trials"
+    );
+    let random_min = random["summary"]["robustness"]["min"].as_f64().expect("ρ");
+    let search = campaign(&["--falsify"]);
+    let lowest = &search["falsification"]["lowest"];
+    assert_eq!(search["records"].as_array().expect("records").len(), 40);
+    assert!(
+        rho(lowest) < random_min,
+        "falsification {} vs random {random_min}",
+        rho(lowest)
+    );
+    // The lowest evaluation replays alone with its --draws, to the same ρ.
+    let mut args: Vec<String> = vec!["run".into()];
+    args.extend(
+        lowest["run_args"]
+            .as_array()
+            .expect("run_args")
+            .iter()
+            .map(|a| a.as_str().expect("a string").to_string()),
+    );
+    assert!(args.iter().any(|a| a == "--draws"));
+    let log = dir.path().join("lowest.mcap");
+    args.extend(["--json".into(), "--log".into(), log.display().to_string()]);
+    let replay = smcplan(&args);
+    assert!(
+        (rho(&json(&replay)) - rho(lowest)).abs() <= 1e-9,
+        "{}",
+        replay.stderr
+    );
+    // Its log was kept.
+    let kept = search["kept_logs"].as_array().expect("kept logs");
+    assert_eq!(kept[0]["index"], lowest["index"]);
+}

@@ -15,6 +15,7 @@
 //!
 //! [`figure`] draws the empirical distribution of ρ.
 
+pub mod falsify;
 pub mod figure;
 
 use crate::plan::Plan;

@@ -35,6 +35,10 @@ pub struct RunArgs {
     /// Seed of the disturbance forces and of every draw of the uncertainty model.
     #[arg(long, value_name = "S", default_value_t = 0)]
     seed: u64,
+    /// Each robot's mass, gain and start offset as JSON (the `draws` of a
+    /// `validate` record), instead of drawn from the seed.
+    #[arg(long, value_name = "JSON")]
+    draws: Option<String>,
     /// Physics rate in Hz (the step is dt / ⌈dt · rate⌉).
     #[arg(long, value_name = "HZ", default_value_t = 100.0)]
     rate: f64,
@@ -158,7 +162,18 @@ pub fn run(args: &RunArgs) -> u8 {
         eprintln!("warning: {}: {w}", args.world.display());
     }
     let interrupt = crate::common::interrupt_flag();
+    let draws = match args.draws.as_deref().map(serde_json::from_str) {
+        None => None,
+        Some(Ok(d)) => Some(d),
+        Some(Err(e)) => {
+            eprintln!(
+                "error: --draws: not a list of draws ({e}); give the `draws` of a `smcplan validate` record"
+            );
+            return EXIT_BAD_INPUT;
+        }
+    };
     let options = args.uncertainty.apply(SimOptions {
+        draws,
         rate: args.rate,
         loops: args.loops,
         open_loop: args.open_loop,

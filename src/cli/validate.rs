@@ -72,6 +72,11 @@ pub struct ValidateArgs {
     /// least P (else 1).
     #[arg(long, value_name = "P")]
     require: Option<f64>,
+    /// Search the uncertainty box for the lowest ρ (cross-entropy method,
+    /// `--trials` executions) instead of sampling it; keeps the log of the
+    /// lowest (at least one, `--keep-worst`).
+    #[arg(long)]
+    falsify: bool,
 }
 
 impl ValidateArgs {
@@ -107,6 +112,12 @@ impl ValidateArgs {
         out
     }
 
+    /// Whether no dimension of the falsifier's box is on.
+    fn mass_error_etc_off(&self) -> bool {
+        let u = &self.uncertainty;
+        u.mass_error == 0.0 && u.gain_error == 0.0 && u.start_error == 0.0
+    }
+
     /// Bad input that can be told before anything runs.
     fn check(&self) -> Result<(), String> {
         if self.trials == 0 {
@@ -114,6 +125,15 @@ impl ValidateArgs {
         }
         if self.jobs == Some(0) {
             return Err("--jobs 0: give at least one thread".into());
+        }
+        if self.falsify && self.require.is_some() {
+            return Err("--require with --falsify: a search's trials are not random, so they give no rate to gate on; drop one of them".into());
+        }
+        if self.falsify && self.mass_error_etc_off() {
+            return Err(
+                "--falsify needs a box to search: give --mass-error, --gain-error or --start-error"
+                    .into(),
+            );
         }
         if let Some(p) = self.require {
             if !(0.0..=1.0).contains(&p) {
@@ -167,6 +187,37 @@ pub fn run(args: &ValidateArgs) -> u8 {
     });
     let bar = progress(args.trials);
     let started = Instant::now();
+    if args.falsify {
+        let found = campaign::falsify::falsify(
+            &world,
+            &plan,
+            &options,
+            args.trials,
+            jobs,
+            &|seed, draws| {
+                let mut a = args.run_args(seed);
+                // Draws always serialise (plain numbers and names).
+                a.extend([
+                    "--draws".to_string(),
+                    serde_json::to_string(draws).unwrap_or_default(),
+                ]);
+                a
+            },
+            &|| bar.inc(1),
+        );
+        bar.finish_and_clear();
+        return match found {
+            Ok(f) => report_falsification(args, &world, &plan, &options, f, started, jobs),
+            Err(SimError::Interrupted) => {
+                eprintln!("interrupted; nothing written");
+                EXIT_VIOLATED
+            }
+            Err(e) => {
+                eprintln!("error: {}: {e}", args.world.display());
+                EXIT_BAD_INPUT
+            }
+        };
+    }
     let records = campaign::run(
         &world,
         &plan,
@@ -190,7 +241,7 @@ pub fn run(args: &ValidateArgs) -> u8 {
         }
     };
     let summary = campaign::summarize(&records);
-    let kept = match keep_worst(args, &world, &plan, &options, &records) {
+    let kept = match keep_worst(args, &world, &plan, &options, &records, args.keep_worst) {
         Ok(k) => k,
         Err(code) => return code,
     };
@@ -251,10 +302,25 @@ fn keep_worst(
     plan: &smcplan::Plan,
     options: &SimOptions,
     records: &[TrialRecord],
+    k: usize,
 ) -> Result<Vec<(usize, PathBuf)>, u8> {
     let mut kept = vec![];
-    for r in campaign::lowest(records, args.keep_worst) {
-        let (execution, verdict) = match campaign::execute_trial(world, plan, options, r.index) {
+    for r in campaign::lowest(records, k) {
+        // A falsification's evaluations ran with given draws and their seed.
+        let replayed = if args.falsify {
+            let options = SimOptions {
+                seed: r.seed,
+                draws: Some(r.draws.clone()),
+                ..options.clone()
+            };
+            smcplan::execute(world, plan, &options).map(|x| {
+                let v = smcplan::verdict(world, &x);
+                (x, v)
+            })
+        } else {
+            campaign::execute_trial(world, plan, options, r.index)
+        };
+        let (execution, verdict) = match replayed {
             Ok(x) => x,
             Err(e) => {
                 eprintln!("error: trial {}: {e}", r.index);
@@ -290,6 +356,114 @@ fn keep_worst(
     Ok(kept)
 }
 
+/// `--falsify`: prints (or writes) what the search found, keeps the log of
+/// the lowest ρ; the exit code.
+fn report_falsification(
+    args: &ValidateArgs,
+    world: &World,
+    plan: &smcplan::Plan,
+    options: &SimOptions,
+    found: campaign::falsify::Falsification,
+    started: Instant,
+    jobs: usize,
+) -> u8 {
+    let seconds = started.elapsed().as_secs_f64();
+    let records = &found.records;
+    let kept = match keep_worst(args, world, plan, options, records, args.keep_worst.max(1)) {
+        Ok(k) => k,
+        Err(code) => return code,
+    };
+    let Some(best) = campaign::lowest(records, 1).into_iter().next() else {
+        eprintln!("error: the search ran no evaluation");
+        return EXIT_INTERNAL;
+    };
+    let answer = serde_json::json!({
+        "world": world.name,
+        "world_file": args.world.display().to_string(),
+        "mission": world.formula_text,
+        "falsification": {
+            "method": "cross-entropy",
+            "evaluations": records.len(),
+            "population": found.population,
+            "generations": found.generations,
+            "dimensions": found.dimensions,
+            "seed": args.seed,
+            "lowest": best,
+        },
+        "records": records,
+        "kept_logs": kept.iter().map(|(i, p)| serde_json::json!({ "index": i, "log": p.display().to_string() })).collect::<Vec<_>>(),
+    });
+    let text = format!("{answer:#}\n");
+    if let Some(out) = &args.out {
+        if !write_output(out, text.as_bytes()) {
+            return EXIT_BAD_INPUT;
+        }
+    }
+    if args.json {
+        print!("{text}");
+        return EXIT_OK;
+    }
+    println!(
+        "{}: falsification, {} evaluations ({} generations of {}) over {}",
+        world.name,
+        records.len(),
+        found.generations,
+        found.population,
+        found.dimensions.join(", ")
+    );
+    println!(
+        "  lowest ρ = {} m at evaluation {} (seed {}), {}",
+        signed(best.robustness),
+        best.index,
+        best.seed,
+        match &best.first_violation {
+            Some(v) => format!("violated: {}", v.what),
+            None => "satisfied".into(),
+        }
+    );
+    for d in &best.draws {
+        println!(
+            "    {}: mass {:.4} kg, gain {:.4}, start offset ({:+.4}, {:+.4}) m",
+            d.name, d.mass, d.gain, d.start_offset[0], d.start_offset[1]
+        );
+    }
+    println!("  replay: smcplan run {}", shell_words(&best.run_args));
+    for (i, p) in &kept {
+        println!("  log of evaluation {i}: {}", p.display());
+    }
+    println!(
+        "  {} evaluations in {seconds:.2} s on {jobs} thread{}",
+        records.len(),
+        if jobs == 1 { "" } else { "s" }
+    );
+    EXIT_OK
+}
+
+/// Arguments for a POSIX shell: quoted where they hold more than plain characters.
+fn shell_words(args: &[String]) -> String {
+    args.iter()
+        .map(|a| {
+            if a.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_./=:,".contains(c))
+            {
+                a.clone()
+            } else {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A length in metres with its sign; tiny ones in exponent notation.
+fn signed(v: f64) -> String {
+    if v != 0.0 && v.abs() < 1e-3 {
+        format!("{v:+.2e}")
+    } else {
+        format!("{v:+.4}")
+    }
+}
+
 /// The campaign for people.
 fn print_summary(
     args: &ValidateArgs,
@@ -320,8 +494,12 @@ fn print_summary(
     );
     if let Some(r) = &summary.robustness {
         println!(
-            "  robustness ρ (m): min {:+.4}, 5 % {:+.4}, median {:+.4}, mean {:+.4}, max {:+.4}",
-            r.min, r.q05, r.median, r.mean, r.max
+            "  robustness ρ (m): min {}, 5 % {}, median {}, mean {}, max {}",
+            signed(r.min),
+            signed(r.q05),
+            signed(r.median),
+            signed(r.mean),
+            signed(r.max)
         );
     }
     println!("  lowest ρ:");
@@ -332,10 +510,15 @@ fn print_summary(
             None => format!("satisfied, ρ set by {}", record.limited_by),
         };
         println!(
-            "    trial {} (seed {}): ρ = {:+.4} m, {what}",
-            w.index, w.seed, w.robustness
+            "    trial {} (seed {}): ρ = {} m, {what}",
+            w.index,
+            w.seed,
+            signed(w.robustness)
         );
-        println!("      replay: smcplan run {}", record.run_args.join(" "));
+        println!(
+            "      replay: smcplan run {}",
+            shell_words(&record.run_args)
+        );
     }
     for (i, p) in kept {
         println!("  log of trial {i}: {}", p.display());

@@ -90,6 +90,9 @@ pub struct SimOptions {
     /// Each robot starts up to this far (m, per axis, uniform) from the
     /// plan's start, in free space (default 0).
     pub start_error: f64,
+    /// Each robot's mass, gain and start offset as given, instead of drawn
+    /// from the seed (what a falsification found; default none).
+    pub draws: Option<Vec<RobotDraw>>,
     /// Set from elsewhere (Ctrl-C) to stop the execution with [`SimError::Interrupted`].
     #[serde(skip)]
     pub interrupt: Option<Arc<AtomicBool>>,
@@ -112,6 +115,7 @@ impl Default for SimOptions {
             sensor_noise: 0.0,
             delay: 0,
             start_error: 0.0,
+            draws: None,
             interrupt: None,
         }
     }
@@ -281,6 +285,7 @@ impl Execution {
     ) -> Result<Execution, SimError> {
         options.validate()?;
         let orders = check_plan(world, plan)?;
+        uncertainty::check_given(world, options)?;
         let schedule = Schedule::new(plan.horizon, plan.loop_start, options.loops);
         let n = options.steps_per_sample(plan.dt);
         let expected = schedule.steps.len() * n + 1;
@@ -440,6 +445,7 @@ pub fn execute(world: &World, plan: &Plan, options: &SimOptions) -> Result<Execu
     options.validate()?;
     let started = Instant::now();
     let orders = check_plan(world, plan)?;
+    uncertainty::check_given(world, options)?;
     let schedule = Schedule::new(plan.horizon, plan.loop_start, options.loops);
     let n = options.steps_per_sample(plan.dt);
     let h = plan.dt / n as f64;

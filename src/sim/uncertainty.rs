@@ -18,7 +18,7 @@
 //! disturbance forces keep stream 0, as before any of these existed).
 
 use super::checks::{clearance, footprint_shapes, walls};
-use super::SimOptions;
+use super::{SimError, SimOptions};
 use crate::plan::Plan;
 use crate::world::geometry::Polygon;
 use crate::world::World;
@@ -44,7 +44,7 @@ pub(super) mod stream {
 const START_TRIES: usize = 1000;
 
 /// The generator of `seed`'s `stream`.
-pub(super) fn generator(seed: u64, stream: u64) -> ChaCha8Rng {
+pub fn generator(seed: u64, stream: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(stream);
     rng
@@ -69,18 +69,79 @@ pub struct RobotDraw {
     pub start_offset: [f64; 2],
 }
 
-/// The parameters an execution drew, per robot in world order.
+/// Whether robot `i` starting `offset` from the plan's start is in free
+/// space: its footprint clear of the obstacles and the walls, and ε (∞-norm)
+/// from the starts of the robots `earlier` (robots 0..i, with their offsets).
+pub fn start_is_free(
+    world: &World,
+    plan: &Plan,
+    i: usize,
+    offset: [f64; 2],
+    earlier: &[RobotDraw],
+) -> bool {
+    let planned = &plan.robots[i].states[0];
+    let p = [planned[0] + offset[0], planned[1] + offset[1]];
+    let f = world.robots[i].footprint;
+    let body = Polygon::from_box([p[0] - f, p[0] + f, p[1] - f, p[1] + f]);
+    let pose = Pose::translation(p[0], p[1]);
+    let shape = &footprint_shapes(world)[i];
+    world
+        .obstacles
+        .iter()
+        .all(|o| body.distance_inf(&o.polygon) > 0.0)
+        && walls(world.workspace)
+            .iter()
+            .all(|(wp, wall)| clearance(&pose, &**shape, wp, &**wall) > 0.0)
+        && earlier.iter().enumerate().all(|(j, other)| {
+            let q = &plan.robots[j].states[0];
+            let q = [q[0] + other.start_offset[0], q[1] + other.start_offset[1]];
+            (p[0] - q[0]).abs().max((p[1] - q[1]).abs()) >= world.epsilon
+        })
+}
+
+/// Checks [`SimOptions::draws`], when given, against the world: one per
+/// robot, in order, with positive finite masses and gains and finite offsets.
+pub fn check_given(world: &World, options: &SimOptions) -> Result<(), SimError> {
+    let Some(given) = &options.draws else {
+        return Ok(());
+    };
+    let bad = |m: String| Err(SimError::BadOptions(m));
+    if given.len() != world.robots.len() {
+        return bad(format!(
+            "{} draws given for {} robots",
+            given.len(),
+            world.robots.len()
+        ));
+    }
+    for (d, r) in given.iter().zip(&world.robots) {
+        if d.name != r.name {
+            return bad(format!("a draw for `{}` where `{}` is", d.name, r.name));
+        }
+        let offsets_finite = d.start_offset.iter().all(|v| v.is_finite());
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !(positive(d.mass) && positive(d.gain) && offsets_finite) {
+            return bad(format!(
+                "`{}`: masses and gains must be positive numbers, offsets finite",
+                d.name
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The parameters of an execution, per robot in world order: the given ones
+/// ([`SimOptions::draws`]) or drawn from the seed.
 pub fn draw(world: &World, plan: &Plan, options: &SimOptions) -> Vec<RobotDraw> {
+    if let Some(given) = &options.draws {
+        return given.clone();
+    }
     let mut masses = generator(options.seed, stream::MASS);
     let mut gains = generator(options.seed, stream::GAIN);
     let mut starts = generator(options.seed, stream::START);
     let mut out: Vec<RobotDraw> = vec![];
-    let shapes = footprint_shapes(world);
-    let walls = walls(world.workspace);
     for (i, robot) in world.robots.iter().enumerate() {
         let mass = super::ROBOT_MASS * (1.0 + symmetric(&mut masses, options.mass_error));
         let gain = 1.0 + symmetric(&mut gains, options.gain_error);
-        let planned = [plan.robots[i].states[0][0], plan.robots[i].states[0][1]];
         let mut start_offset = [0.0, 0.0];
         if options.start_error > 0.0 {
             for _ in 0..START_TRIES {
@@ -88,23 +149,7 @@ pub fn draw(world: &World, plan: &Plan, options: &SimOptions) -> Vec<RobotDraw> 
                     symmetric(&mut starts, options.start_error),
                     symmetric(&mut starts, options.start_error),
                 ];
-                let p = [planned[0] + d[0], planned[1] + d[1]];
-                let pose = Pose::translation(p[0], p[1]);
-                let f = robot.footprint;
-                let body = Polygon::from_box([p[0] - f, p[0] + f, p[1] - f, p[1] + f]);
-                let free = world
-                    .obstacles
-                    .iter()
-                    .all(|o| body.distance_inf(&o.polygon) > 0.0)
-                    && walls
-                        .iter()
-                        .all(|(wp, wall)| clearance(&pose, &*shapes[i], wp, &**wall) > 0.0)
-                    && out.iter().enumerate().all(|(j, other)| {
-                        let q = &plan.robots[j].states[0];
-                        let q = [q[0] + other.start_offset[0], q[1] + other.start_offset[1]];
-                        (p[0] - q[0]).abs().max((p[1] - q[1]).abs()) >= world.epsilon
-                    });
-                if free {
+                if start_is_free(world, plan, i, d, &out) {
                     start_offset = d;
                     break;
                 }
