@@ -16,6 +16,7 @@
 //! [`figure`] draws the empirical distribution of ρ; [`file`] is the result
 //! file and the merge of shard files.
 
+pub mod falsify;
 pub mod figure;
 pub mod file;
 pub mod repair;
