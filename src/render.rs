@@ -42,7 +42,7 @@ use std::sync::OnceLock;
 /// their own sans-serif font there.
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// The family name the font is registered under (plotters' `FontFamily::SansSerif`).
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 
 /// Smallest and largest accepted figure width or height in pixels.
 pub const SIZE_RANGE: std::ops::RangeInclusive<u32> = 100..=10_000;
@@ -251,13 +251,14 @@ impl<'a> Scene<'a> {
         }
         match self.verdict {
             Some(v) if v.satisfied() => format!(
-                "{}: the executed run satisfies the mission",
-                self.world.name
+                "{}: the executed run satisfies the mission (ρ = {:+.3} m)",
+                self.world.name, v.robustness.value
             ),
             Some(v) => format!(
-                "{}: the executed run violates the mission ({} findings)",
+                "{}: the executed run violates the mission ({} findings; ρ = {:+.3} m)",
                 self.world.name,
-                v.violations.len()
+                v.violations.len(),
+                v.robustness.value
             ),
             None => self.world.name.clone(),
         }
@@ -338,7 +339,7 @@ impl Layout {
 }
 
 /// Registers [`FONT`] with plotters once per process.
-fn register_font() -> Result<(), RenderError> {
+pub(crate) fn register_font() -> Result<(), RenderError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok()
@@ -452,7 +453,11 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
     })
 }
 
-fn encode_png(pixels: &[u8], width: u32, height: u32) -> Result<Vec<u8>, png::EncodingError> {
+pub(crate) fn encode_png(
+    pixels: &[u8],
+    width: u32,
+    height: u32,
+) -> Result<Vec<u8>, png::EncodingError> {
     let mut out = Vec::new();
     {
         let mut encoder = png::Encoder::new(&mut out, width, height);

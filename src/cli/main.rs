@@ -7,10 +7,13 @@ use std::process::ExitCode;
 mod bench;
 mod check;
 mod common;
+mod merge;
 mod plan;
 mod render;
+mod repair;
 mod run;
 mod test;
+mod validate;
 
 #[derive(Parser)]
 #[command(
@@ -55,6 +58,23 @@ enum Command {
     /// Exit codes: 0 written, 2 bad input (not a complete run log, unknown
     /// extension, bad size; nothing is written), 3 internal error.
     Render(render::RenderArgs),
+    /// Validate a plan by a campaign of seeded trials under an uncertainty
+    /// model: the satisfaction rate with its Wilson 95 % interval, the
+    /// robustness ρ (m) of every trial, and the worst trials with the `run`
+    /// arguments that replay them.
+    ///
+    /// Exit codes: 0 done (with `--require P`: the interval's lower bound is
+    /// at least P), 1 the requirement is not met (or there is no plan), 2 bad
+    /// input, 3 internal error.
+    Validate(validate::ValidateArgs),
+    /// Combine the shard files of a campaign (`validate --shard I/N --out FILE`)
+    /// into the file the unsharded campaign writes: the same records, the same
+    /// summary, byte for byte.
+    ///
+    /// Exit codes: 0 merged (and `--require`, if the campaign had it, met),
+    /// 1 the requirement is not met, 2 bad input (a missing, damaged or
+    /// mismatched shard file; nothing is written), 3 internal error.
+    Merge(merge::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +87,8 @@ fn main() -> ExitCode {
         Command::Check(args) => ExitCode::from(check::run(&args)),
         Command::Test(args) => ExitCode::from(test::run(&args)),
         Command::Render(args) => ExitCode::from(render::run(&args)),
+        Command::Validate(args) => ExitCode::from(validate::run(&args)),
+        Command::Merge(args) => ExitCode::from(merge::run(&args)),
     }
 }
 

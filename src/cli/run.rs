@@ -1,7 +1,7 @@
 //! `smcplan run` (plan or load a plan, execute it in physics, log it, judge
 //! it) and `smcplan check` (judge a recorded run again from its log alone).
 
-use crate::common::{verdict_exit, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_VIOLATED};
+use crate::common::{verdict_exit, UncertaintyArgs, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_VIOLATED};
 use smcplan::log::{write_run, LogError, Run};
 use smcplan::render::RenderOptions;
 use smcplan::report::PlanReport;
@@ -29,12 +29,16 @@ pub struct RunArgs {
     /// Feed-forward only: no feedback on the tracking error.
     #[arg(long)]
     open_loop: bool,
-    /// Standard deviation of random disturbance forces (N per axis; robots have mass 1 kg).
-    #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
-    noise: f64,
-    /// Seed of the disturbance forces.
+    /// The uncertainty model (all off by default).
+    #[command(flatten)]
+    uncertainty: UncertaintyArgs,
+    /// Seed of the disturbance forces and of every draw of the uncertainty model.
     #[arg(long, value_name = "S", default_value_t = 0)]
     seed: u64,
+    /// Each robot's mass, gain and start offset as JSON (the `draws` of a
+    /// `validate` record), instead of drawn from the seed.
+    #[arg(long, value_name = "JSON")]
+    draws: Option<String>,
     /// Physics rate in Hz (the step is dt / ⌈dt · rate⌉).
     #[arg(long, value_name = "HZ", default_value_t = 100.0)]
     rate: f64,
@@ -58,7 +62,7 @@ pub struct RunArgs {
 }
 
 /// Reads `--plan`: a `PlanReport` (status sat) or a bare plan.
-fn read_plan(path: &Path) -> Result<Plan, String> {
+pub fn read_plan(path: &Path) -> Result<Plan, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the plan ({e})", path.display()))?;
     if let Ok(report) = serde_json::from_str::<PlanReport>(&text) {
@@ -80,12 +84,13 @@ fn read_plan(path: &Path) -> Result<Plan, String> {
 
 /// The plan to execute: read from `--plan` and re-checked against the
 /// world, or planned; `Err` is the exit code, with the reason printed.
-fn obtain_plan(
+pub fn obtain_plan(
     world: &World,
-    args: &RunArgs,
+    world_path: &Path,
+    plan_path: Option<&Path>,
     interrupt: &Arc<AtomicBool>,
 ) -> Result<(Plan, Option<Stats>), u8> {
-    match &args.plan {
+    match plan_path {
         Some(path) => {
             let plan = match read_plan(path) {
                 Ok(p) => p,
@@ -102,7 +107,7 @@ fn obtain_plan(
                 eprintln!(
                     "error: {}: the plan fails the independent re-check against {}:",
                     path.display(),
-                    args.world.display()
+                    world_path.display()
                 );
                 for p in problems {
                     eprintln!("  {p}");
@@ -119,7 +124,7 @@ fn obtain_plan(
             let solved = match smcplan::plan(world, &plan_options) {
                 Ok(s) => s,
                 Err(e) => {
-                    eprintln!("error: {}: {e}", args.world.display());
+                    eprintln!("error: {}: {e}", world_path.display());
                     return Err(EXIT_INTERNAL);
                 }
             };
@@ -157,15 +162,25 @@ pub fn run(args: &RunArgs) -> u8 {
         eprintln!("warning: {}: {w}", args.world.display());
     }
     let interrupt = crate::common::interrupt_flag();
-    let options = SimOptions {
+    let draws = match args.draws.as_deref().map(serde_json::from_str) {
+        None => None,
+        Some(Ok(d)) => Some(d),
+        Some(Err(e)) => {
+            eprintln!(
+                "error: --draws: not a list of draws ({e}); give the `draws` of a `smcplan validate` record"
+            );
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let options = args.uncertainty.apply(SimOptions {
+        draws,
         rate: args.rate,
         loops: args.loops,
         open_loop: args.open_loop,
-        noise_sigma: args.noise,
         seed: args.seed,
         interrupt: Some(interrupt.clone()),
         ..SimOptions::default()
-    };
+    });
     if let Err(e) = options.validate() {
         eprintln!("error: {e}");
         return EXIT_BAD_INPUT;
@@ -181,7 +196,7 @@ pub fn run(args: &RunArgs) -> u8 {
         eprintln!("error: --live-wait must be a number of seconds ≥ 0");
         return EXIT_BAD_INPUT;
     }
-    let (plan, stats) = match obtain_plan(&world, args, &interrupt) {
+    let (plan, stats) = match obtain_plan(&world, &args.world, args.plan.as_deref(), &interrupt) {
         Ok(p) => p,
         Err(code) => return code,
     };
@@ -240,9 +255,11 @@ pub fn run(args: &RunArgs) -> u8 {
         let mut out = serde_json::json!({
             "world": world.name,
             "satisfied": verdict.satisfied(),
+            "robustness": verdict.robustness.value,
             "log": path.display().to_string(),
             "verdict": verdict,
             "sim_wall_seconds": execution.wall_seconds,
+            "draws": execution.draws,
         });
         if let Some(f) = &figure {
             out["figure"] = serde_json::json!(f.display().to_string());
