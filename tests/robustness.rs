@@ -90,7 +90,7 @@ fn judge(world: &World, points: &[Vec<[f64; 2]>], loop_start: Option<usize>) -> 
         .enumerate()
         .map(|(i, p)| RobotTrace {
             name: world.robots[i].name.clone(),
-            order: 1,
+            order: Some(1),
             frames: schedule
                 .samples
                 .iter()
