@@ -3,7 +3,7 @@
 
 use crate::log::{HorizonSummary, SolverSummary};
 use crate::plan::{Plan, RobotPlan};
-use crate::search::{Outcome, Solved, Stats};
+use crate::search::{Explanation, Outcome, Solved, Stats};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 
@@ -43,6 +43,10 @@ pub struct PlanReport {
     pub stats: serde_json::Value,
     /// Non-fatal findings about the world file.
     pub warnings: Vec<String>,
+    /// Why there is no plan, for unsat and unknown answers (null for sat,
+    /// or when not computed).
+    #[serde(default)]
+    pub explanation: Option<Explanation>,
 }
 
 impl PlanReport {
@@ -64,7 +68,14 @@ impl PlanReport {
             cells: cells(world),
             stats: stats_json(&solved.stats),
             warnings: world.warnings.clone(),
+            explanation: None,
         }
+    }
+
+    /// The report with `explanation` ([`crate::search::explain`]).
+    pub fn with_explanation(mut self, explanation: Option<Explanation>) -> PlanReport {
+        self.explanation = explanation;
+        self
     }
 
     /// The plan inside a sat report.

@@ -8,7 +8,7 @@ use crate::common::{
 use smcplan::report::PlanReport;
 use smcplan::{LoopEnd, Outcome, PlanOptions, World};
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Options of `smcplan plan`.
 #[derive(clap::Args)]
@@ -51,6 +51,7 @@ pub struct PlanArgs {
 
 /// `smcplan plan`: the answer and its exit code.
 pub fn run(args: &PlanArgs) -> u8 {
+    let started = Instant::now();
     let world = match load_world(&args.world, args.integrators, args.dwell) {
         Ok(w) => match args.loop_end {
             Some(loop_end) => w.with_loop_end(loop_end),
@@ -89,7 +90,13 @@ pub fn run(args: &PlanArgs) -> u8 {
             return EXIT_INTERNAL;
         }
     };
-    let report = PlanReport::new(&world, &solved);
+    // The explanation's searches share what is left of the budget.
+    let budget = options
+        .timeout
+        .unwrap_or_else(|| Duration::from_secs_f64(world.planner.timeout_s))
+        .saturating_sub(started.elapsed());
+    let explanation = smcplan::search::explain(&world, &solved, &options, budget);
+    let report = PlanReport::new(&world, &solved).with_explanation(explanation.clone());
     // Serialising plain data cannot fail.
     let json = serde_json::to_string_pretty(&report).expect("report serialises");
     if let Some(out) = &args.out {
@@ -101,6 +108,9 @@ pub fn run(args: &PlanArgs) -> u8 {
         println!("{json}");
     } else {
         print_summary(&world, &solved);
+        for sentence in explanation.iter().flat_map(|e| e.sentences()) {
+            println!("  {sentence}");
+        }
     }
     match solved.outcome {
         Outcome::Sat(_) => EXIT_OK,

@@ -4,12 +4,14 @@
 //! [`semantics`] is deliberately independent of the SAT encoding in
 //! [`crate::search::encode`]: it is the referee that plans are re-checked against.
 
+pub mod conjuncts;
 mod display;
 mod ident;
 mod lex;
 pub mod parse;
 pub mod semantics;
 
+pub use conjuncts::{conjuncts, Conjunct};
 pub use ident::is_identifier;
 pub(crate) use ident::{ends_ident, is_ident_start, KEYWORDS};
 pub use parse::{parse, Vocabulary};

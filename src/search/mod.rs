@@ -35,11 +35,16 @@
 //! ([`encode::Encoding::add_pattern`], [`symmetry`]), and variants of recent
 //! ones are tried before a proposal's own programs ([`analogy`]; `learn.rs`).
 //! Every stage works on one search state (`state.rs`).
+//!
+//! After an unsat (or unknown) answer, [`explain`] says why: a minimal set
+//! of ψ's conjuncts with no plan, the regions no robot can enter, and
+//! whether that holds at every horizon.
 
 pub mod analogy;
 pub mod chains;
 pub mod convex;
 pub mod encode;
+pub mod explain;
 pub mod relax;
 pub mod symmetry;
 
@@ -53,6 +58,7 @@ mod team;
 #[cfg(test)]
 mod tests;
 
+pub use explain::{explain, Explanation};
 pub use horizon::plan;
 
 use crate::plan::Plan;
