@@ -78,6 +78,7 @@ pub fn run(args: &PlanArgs) -> u8 {
     let interrupt = interrupt_flag();
     let options = PlanOptions {
         timeout: args.timeout.map(Duration::from_secs_f64),
+        budget_start: Some(started),
         max_horizon: args.max_horizon,
         interrupt: Some(interrupt),
         no_relax: args.no_relax,

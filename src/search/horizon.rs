@@ -30,9 +30,23 @@ pub fn plan(world: &World, options: &PlanOptions) -> Result<Solved, PlanError> {
             search.record_horizon(l - 1, "no region plan");
         }
         search.stats.horizon = l;
+        // Before each horizon's encoding and cuts, so that a budget spent
+        // before the search (or on a huge world's encoding) is honoured.
+        if let Some(reason) = search.stopped() {
+            search.record_horizon(l, "stopped");
+            outcome = Outcome::Unknown { reason };
+            break;
+        }
         search.enc.add_horizon(l);
         search.convex.purpose = Purpose::ReachabilityCut;
-        cuts.extend_to(l, &mut search.enc, &mut search.convex, &mut search.stats);
+        let deadline = search.deadline();
+        cuts.extend_to(
+            l,
+            &mut search.enc,
+            &mut search.convex,
+            &mut search.stats,
+            deadline,
+        );
         // Clauses added before a proposal hold in it: only those learnt on
         // it are looked for in it.
         search.enc.clear_blocked();

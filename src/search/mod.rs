@@ -65,13 +65,17 @@ use crate::plan::Plan;
 use convex::Guard;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// How to run the planner; `None` fields take the world's `[planner]` values.
 #[derive(Debug, Clone, Default)]
 pub struct PlanOptions {
     /// Wall-clock budget; the search answers `unknown` when it runs out.
     pub timeout: Option<Duration>,
+    /// When the budget started counting (default: when [`plan`] is
+    /// called): the command line gives its own start, so that reading the
+    /// world and its cell decomposition count against `--timeout` too.
+    pub budget_start: Option<Instant>,
     /// Largest horizon tried.
     pub max_horizon: Option<usize>,
     /// Set from elsewhere (Ctrl-C) to stop the search with `unknown`.

@@ -11,6 +11,7 @@ use super::convex::{self, ConvexStats, Guard, LpOutcome};
 use super::encode::Encoding;
 use super::Stats;
 use crate::world::World;
+use std::time::Instant;
 
 /// Earliest-arrival cuts: for each robot and cell, the steps at which the
 /// robot alone cannot be in the cell, found one LP at a time until it can.
@@ -62,13 +63,15 @@ impl ReachabilityCuts {
         }
     }
 
-    /// Learns the cuts of the steps up to `l` not examined yet.
+    /// Learns the cuts of the steps up to `l` not examined yet, stopping
+    /// (with the current step unexamined) at `deadline`.
     pub(super) fn extend_to(
         &mut self,
         l: usize,
         enc: &mut Encoding,
         convex: &mut ConvexStats,
         stats: &mut Stats,
+        deadline: Instant,
     ) {
         if !self.enabled {
             return;
@@ -78,6 +81,11 @@ impl ReachabilityCuts {
             let t = self.done + 1;
             for i in 0..world.robots.len() {
                 for j in 0..world.cells.len() {
+                    // Past the deadline the step stays unexamined: the
+                    // cuts it would learn are only a speed-up.
+                    if Instant::now() > deadline {
+                        return;
+                    }
                     // Cells too far in the graph are excluded by Adj already.
                     if self.reached[i][j] || self.hops[i][j] > t {
                         continue;

@@ -36,8 +36,10 @@ pub(super) struct Search<'w, 'o> {
     pub(super) analogies: Analogies,
     /// Time in the SAT solver so far.
     pub(super) sat_time: Duration,
-    /// When the search started: the time budget and the progress records count from here.
+    /// When the search started: the progress records count from here.
     start: Instant,
+    /// When the time budget started ([`PlanOptions::budget_start`]).
+    budget_start: Instant,
     /// The wall-clock budget.
     timeout: Duration,
 }
@@ -65,6 +67,7 @@ impl<'w, 'o> Search<'w, 'o> {
             analogies: Analogies::default(),
             sat_time: Duration::ZERO,
             start,
+            budget_start: options.budget_start.unwrap_or(start),
             timeout,
         };
         if options.no_symmetry {
@@ -84,7 +87,7 @@ impl<'w, 'o> Search<'w, 'o> {
         {
             return Some(format!("interrupted at horizon {}", self.stats.horizon));
         }
-        if self.start.elapsed() > self.timeout {
+        if self.budget_start.elapsed() >= self.timeout {
             return Some(format!(
                 "time budget of {:.1} s ran out at horizon {}",
                 self.timeout.as_secs_f64(),
@@ -92,6 +95,11 @@ impl<'w, 'o> Search<'w, 'o> {
             ));
         }
         None
+    }
+
+    /// When the time budget runs out.
+    pub(super) fn deadline(&self) -> Instant {
+        self.budget_start + self.timeout
     }
 
     /// Appends the progress record of horizon `l`, counting what happened since the previous record.

@@ -18,11 +18,35 @@
 //! For axis-aligned boxes every step keeps rectangles, so box worlds get a
 //! rectangular decomposition.
 
+use super::bins::{overlap, Bins};
 use super::geometry::{HalfPlane, Polygon, SLIVER_AREA};
 use super::{Cell, CellHull};
+use std::collections::{BTreeSet, HashMap, HashSet};
+use std::time::Instant;
 
 /// Shared boundaries shorter than this (m) do not make cells adjacent.
 pub const MIN_SHARED_EDGE: f64 = 1e-9;
+
+/// Cells a [`CellHull`] may cover at most: a hull is a few adjacent cells,
+/// and one that grows past this (in open space among many small regions it
+/// can grow to the whole workspace) is dropped, so that finding the hulls
+/// costs time in proportion to the number of cells.
+pub const MAX_HULL_MEMBERS: usize = 64;
+
+/// Seconds each stage of [`decompose`] took, for measuring large worlds
+/// (`examples/many_regions.rs`).
+#[derive(Debug, Clone, Default)]
+pub struct StageTimes {
+    /// The stages in the order they ran, with their seconds.
+    pub stages: Vec<(&'static str, f64)>,
+}
+
+impl StageTimes {
+    fn lap(&mut self, name: &'static str, since: &mut Instant) {
+        self.stages.push((name, since.elapsed().as_secs_f64()));
+        *since = Instant::now();
+    }
+}
 
 /// Decomposes `workspace` minus `obstacles` into labelled convex cells (see
 /// the module documentation), with Adj and the margin-shrunk half-planes
@@ -38,25 +62,49 @@ pub fn decompose(
     regions: &[Polygon],
     margin: f64,
 ) -> Vec<Cell> {
+    decompose_timed(workspace, obstacles, regions, margin).0
+}
+
+/// [`decompose`], with the seconds of each stage.
+pub fn decompose_timed(
+    workspace: [f64; 4],
+    obstacles: &[Polygon],
+    regions: &[Polygon],
+    margin: f64,
+) -> (Vec<Cell>, StageTimes) {
+    let mut times = StageTimes::default();
+    let mut lap = Instant::now();
     let mut pieces = vec![Polygon::from_box(workspace)];
     for obstacle in obstacles {
+        let b = obstacle.bbox();
         pieces = pieces
             .into_iter()
             .flat_map(|c| split(c, obstacle))
-            .filter(|c| !obstacle.interior_contains(c.centroid(), 0.0))
+            .filter(|c| {
+                !overlap(c.bbox(), b) || !obstacle.interior_contains(c.centroid(), 0.0)
+            })
             .collect();
     }
+    times.lap("obstacles", &mut lap);
     for region in regions {
         pieces = pieces.into_iter().flat_map(|c| split(c, region)).collect();
+    }
+    times.lap("regions", &mut lap);
+    let region_boxes: Vec<[f64; 4]> = regions.iter().map(Polygon::bbox).collect();
+    let mut region_bins = Bins::new(workspace, regions.len());
+    for (k, b) in region_boxes.iter().enumerate() {
+        region_bins.insert(k, *b);
     }
     let mut cells: Vec<(Polygon, Vec<usize>)> = pieces
         .into_iter()
         .map(|p| {
-            let labels = labels_of(&p, regions);
+            let labels = labels_of(&p, regions, &region_bins);
             (p, labels)
         })
         .collect();
-    merge(&mut cells);
+    times.lap("labels", &mut lap);
+    merge(&mut cells, workspace);
+    times.lap("merge", &mut lap);
     for cell in &mut cells {
         cell.0 = std::mem::replace(
             &mut cell.0,
@@ -76,10 +124,15 @@ pub fn decompose(
             .then(ba[1].total_cmp(&bb[1]))
     });
     let n = cells.len();
+    let boxes: Vec<[f64; 4]> = cells.iter().map(|c| c.0.bbox()).collect();
+    let mut bins = Bins::new(workspace, n);
+    for (i, b) in boxes.iter().enumerate() {
+        bins.insert(i, *b);
+    }
     let mut neighbours: Vec<Vec<usize>> = (0..n).map(|i| vec![i]).collect();
     for i in 0..n {
-        for j in i + 1..n {
-            if cells[i].0.shared_boundary_length(&cells[j].0) > MIN_SHARED_EDGE {
+        for j in bins.near(boxes[i]) {
+            if j > i && cells[i].0.shared_boundary_length(&cells[j].0) > MIN_SHARED_EDGE {
                 neighbours[i].push(j);
                 neighbours[j].push(i);
             }
@@ -88,7 +141,8 @@ pub fn decompose(
     for list in &mut neighbours {
         list.sort_unstable();
     }
-    (0..n)
+    times.lap("adjacency", &mut lap);
+    let cells = (0..n)
         .map(|i| {
             let (polygon, labels) = &cells[i];
             let inner = inner_halfplanes(i, &cells, &neighbours[i], margin);
@@ -100,7 +154,9 @@ pub fn decompose(
                 inner,
             }
         })
-        .collect()
+        .collect();
+    times.lap("margins", &mut lap);
+    (cells, times)
 }
 
 /// The world's [`CellHull`]s, distinct by members, grown from every cell
@@ -110,7 +166,16 @@ pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull
         .iter()
         .map(|c| c.inner.iter().try_fold(c.polygon.clone(), |p, h| p.clip(h)))
         .collect();
+    let workspace = cells.iter().map(|c| c.polygon.bbox()).fold(
+        [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY],
+        |a, b| [a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3])],
+    );
+    let mut bins = Bins::new(workspace, cells.len());
+    for c in cells {
+        bins.insert(c.id, c.polygon.bbox());
+    }
     let mut found: Vec<CellHull> = vec![];
+    let mut seen: HashSet<Vec<usize>> = HashSet::new();
     for cell in cells {
         let others: Vec<usize> = cell
             .neighbours
@@ -126,8 +191,8 @@ pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull
             }
         }
         for seed in seeds {
-            if let Some(hull) = grown_hull(seed, cells, &planning, obstacles, margin) {
-                if !found.iter().any(|h| h.members == hull.members) {
+            if let Some(hull) = grown_hull(seed, cells, &bins, &planning, obstacles, margin) {
+                if seen.insert(hull.members.clone()) {
                     found.push(hull);
                 }
             }
@@ -138,12 +203,13 @@ pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull
 
 /// The hull grown from the cells `seed` (see [`CellHull`]): the convex
 /// hull of their planning polygons, every cell it overlaps added, until no
-/// cell is added; `None` unless the members cover it (so that it lies in
+/// cell is added; `None` past [`MAX_HULL_MEMBERS`] cells, and unless the members cover it (so that it lies in
 /// free space) and it keeps the margin from every obstacle (a hull can cut
 /// closer to an obstacle's corner than its members do).
 fn grown_hull(
     seed: Vec<usize>,
     cells: &[Cell],
+    bins: &Bins,
     planning: &[Option<Polygon>],
     obstacles: &[Polygon],
     margin: f64,
@@ -160,14 +226,19 @@ fn grown_hull(
             points.extend_from_slice(&planning[j].as_ref()?.vertices);
         }
         let hull = Polygon::convex_hull(&points)?;
-        let added: Vec<usize> = (0..cells.len())
-            .filter(|j| !members.contains(j))
+        let added: Vec<usize> = bins
+            .near(hull.bbox())
+            .into_iter()
+            .filter(|j| members.binary_search(j).is_err())
             .filter(|&j| cells[j].polygon.overlap_area(&hull) > SLIVER_AREA.max(1e-9 * hull.area()))
             .collect();
         if added.is_empty() {
             break hull;
         }
         members.extend(added);
+        if members.len() > MAX_HULL_MEMBERS {
+            return None;
+        }
         members.sort_unstable();
     };
     let covered: f64 = members
@@ -192,9 +263,10 @@ fn grown_hull(
 
 /// The indices of the regions containing `cell` (tested at its centroid,
 /// which is strictly inside the cell).
-fn labels_of(cell: &Polygon, regions: &[Polygon]) -> Vec<usize> {
+fn labels_of(cell: &Polygon, regions: &[Polygon], bins: &Bins) -> Vec<usize> {
     let c = cell.centroid();
-    (0..regions.len())
+    bins.near([c[0], c[0], c[1], c[1]])
+        .into_iter()
         .filter(|&r| regions[r].interior_contains(c, 0.0))
         .collect()
 }
@@ -203,6 +275,10 @@ fn labels_of(cell: &Polygon, regions: &[Polygon]) -> Vec<usize> {
 /// when it does not straddle the area, otherwise the convex pieces of
 /// `cell − area` followed by `cell ∩ area`.
 fn split(cell: Polygon, area: &Polygon) -> Vec<Polygon> {
+    // Boxes without a common interior: no intersection with area.
+    if !overlap(cell.bbox(), area.bbox()) {
+        return vec![cell];
+    }
     if cell.vertices.iter().all(|&v| area.contains(v, 1e-12)) {
         return vec![cell];
     }
@@ -228,29 +304,181 @@ fn split(cell: Polygon, area: &Polygon) -> Vec<Polygon> {
 }
 
 /// Greedy merging: repeatedly joins the adjacent pair with equal labels and
-/// a convex union of the largest total area.
-fn merge(cells: &mut Vec<(Polygon, Vec<usize>)>) {
-    loop {
-        let mut best: Option<(f64, usize, usize, Polygon)> = None;
-        for i in 0..cells.len() {
-            for j in i + 1..cells.len() {
-                if cells[i].1 != cells[j].1 {
-                    continue;
-                }
-                let sum = cells[i].0.area() + cells[j].0.area();
-                if best.as_ref().is_some_and(|b| b.0 >= sum) {
-                    continue;
-                }
-                if let Some(union) = convex_union(&cells[i].0, &cells[j].0) {
-                    best = Some((sum, i, j, union));
-                }
-            }
+/// a convex union of the largest total area (ties: the pair first in the
+/// list, which changes as merged cells leave it by `swap_remove`).
+///
+/// Only pairs near each other ([`Bins`]) can have a convex union, and a
+/// merge changes only the pairs of the cells it touches, so the candidate
+/// pairs are kept in an ordered set and updated around each merge: the
+/// result is the same as testing every pair before every merge.
+fn merge(cells: &mut Vec<(Polygon, Vec<usize>)>, workspace: [f64; 4]) {
+    let mut m = Merger::new(std::mem::take(cells), workspace);
+    while let Some(key) = m.queue.pop_first() {
+        let (a, b) = (m.order[key.i], m.order[key.j]);
+        m.forget(a);
+        m.forget(b);
+        let (pa, pb) = (m.polygon(a).clone(), m.polygon(b).clone());
+        let Some(union) = convex_union(&pa, &pb) else {
+            unreachable!("a queued pair has a convex union")
+        };
+        m.bins.remove(a, pa.bbox());
+        m.bins.remove(b, pb.bbox());
+        m.bins.insert(a, union.bbox());
+        m.cells[a].as_mut().map(|c| c.0 = union);
+        m.cells[b] = None;
+        let last = m.order.len() - 1;
+        m.order.swap_remove(key.j);
+        if key.j != last {
+            let moved = m.order[key.j];
+            m.index_of[moved] = key.j;
+            m.rekey(moved);
         }
-        let Some((_, i, j, union)) = best else {
+        m.pair_with_near(a);
+    }
+    *cells = m
+        .order
+        .iter()
+        .map(|&id| {
+            m.cells[id]
+                .take()
+                .unwrap_or_else(|| unreachable!("listed cells are present"))
+        })
+        .collect();
+}
+
+/// A candidate merge: the pair at list positions `i < j`, ordered by the
+/// largest total area first, then by position, as the pairwise scan met them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MergeKey {
+    area: f64,
+    i: usize,
+    j: usize,
+}
+
+impl Eq for MergeKey {}
+
+impl Ord for MergeKey {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other
+            .area
+            .total_cmp(&self.area)
+            .then(self.i.cmp(&other.i))
+            .then(self.j.cmp(&other.j))
+    }
+}
+
+impl PartialOrd for MergeKey {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// The state of [`merge`]: cells by a stable id, the list order the
+/// pairwise greedy would have (`order`, positions by `index_of`), and the
+/// candidate pairs by id with their keys.
+struct Merger {
+    cells: Vec<Option<(Polygon, Vec<usize>)>>,
+    order: Vec<usize>,
+    index_of: Vec<usize>,
+    bins: Bins,
+    queue: BTreeSet<MergeKey>,
+    /// The key of each candidate pair of ids (smaller id first).
+    keys: HashMap<(usize, usize), MergeKey>,
+    /// The ids each id is in a candidate pair with.
+    partners: Vec<HashSet<usize>>,
+}
+
+impl Merger {
+    fn new(cells: Vec<(Polygon, Vec<usize>)>, workspace: [f64; 4]) -> Merger {
+        let n = cells.len();
+        let mut bins = Bins::new(workspace, n);
+        for (id, c) in cells.iter().enumerate() {
+            bins.insert(id, c.0.bbox());
+        }
+        let mut m = Merger {
+            cells: cells.into_iter().map(Some).collect(),
+            order: (0..n).collect(),
+            index_of: (0..n).collect(),
+            bins,
+            queue: BTreeSet::new(),
+            keys: HashMap::new(),
+            partners: vec![HashSet::new(); n],
+        };
+        for id in 0..n {
+            m.pair_with_near(id);
+        }
+        m
+    }
+
+    fn polygon(&self, id: usize) -> &Polygon {
+        match &self.cells[id] {
+            Some(c) => &c.0,
+            None => unreachable!("only present cells are asked for"),
+        }
+    }
+
+    /// Queues every pair of `id` with a present cell near it that has its
+    /// labels and a convex union.
+    fn pair_with_near(&mut self, id: usize) {
+        let Some((p, labels)) = &self.cells[id] else {
             return;
         };
-        cells[i].0 = union;
-        cells.swap_remove(j);
+        let found: Vec<usize> = self
+            .bins
+            .near(p.bbox())
+            .into_iter()
+            .filter(|&other| other != id && !self.keys.contains_key(&(id.min(other), id.max(other))))
+            .filter(|&other| {
+                self.cells[other].as_ref().is_some_and(|(q, l)| {
+                    l == labels && convex_union(p, q).is_some()
+                })
+            })
+            .collect();
+        for other in found {
+            self.add(id, other);
+        }
+    }
+
+    fn key_of(&self, a: usize, b: usize) -> MergeKey {
+        let (ia, ib) = (self.index_of[a], self.index_of[b]);
+        let (first, second) = if ia < ib { (a, b) } else { (b, a) };
+        MergeKey {
+            area: self.polygon(first).area() + self.polygon(second).area(),
+            i: ia.min(ib),
+            j: ia.max(ib),
+        }
+    }
+
+    fn add(&mut self, a: usize, b: usize) {
+        let key = self.key_of(a, b);
+        self.queue.insert(key);
+        self.keys.insert((a.min(b), a.max(b)), key);
+        self.partners[a].insert(b);
+        self.partners[b].insert(a);
+    }
+
+    /// Drops every candidate pair of `id`.
+    fn forget(&mut self, id: usize) {
+        for other in std::mem::take(&mut self.partners[id]) {
+            if let Some(key) = self.keys.remove(&(id.min(other), id.max(other))) {
+                self.queue.remove(&key);
+            }
+            self.partners[other].remove(&id);
+        }
+    }
+
+    /// Re-keys the pairs of `id`, whose list position changed.
+    fn rekey(&mut self, id: usize) {
+        let partners: Vec<usize> = self.partners[id].iter().copied().collect();
+        for other in partners {
+            let pair = (id.min(other), id.max(other));
+            if let Some(key) = self.keys.remove(&pair) {
+                self.queue.remove(&key);
+            }
+            let key = self.key_of(id, other);
+            self.queue.insert(key);
+            self.keys.insert(pair, key);
+        }
     }
 }
 
@@ -297,6 +525,91 @@ fn inner_halfplanes(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The greedy merge tested pairwise, every pair before every merge: the
+    /// reference [`merge`] must agree with.
+    fn merge_pairwise(cells: &mut Vec<(Polygon, Vec<usize>)>) {
+        loop {
+            let mut best: Option<(f64, usize, usize, Polygon)> = None;
+            for i in 0..cells.len() {
+                for j in i + 1..cells.len() {
+                    if cells[i].1 != cells[j].1 {
+                        continue;
+                    }
+                    let sum = cells[i].0.area() + cells[j].0.area();
+                    if best.as_ref().is_some_and(|b| b.0 >= sum) {
+                        continue;
+                    }
+                    if let Some(union) = convex_union(&cells[i].0, &cells[j].0) {
+                        best = Some((sum, i, j, union));
+                    }
+                }
+            }
+            let Some((_, i, j, union)) = best else {
+                return;
+            };
+            cells[i].0 = union;
+            cells.swap_remove(j);
+        }
+    }
+
+    use proptest::prelude::*;
+
+    /// The labelled pieces [`decompose`] merges, for random boxes.
+    fn pieces(ws: [f64; 4], obstacles: &[Polygon], regions: &[Polygon]) -> Vec<(Polygon, Vec<usize>)> {
+        let mut pieces = vec![Polygon::from_box(ws)];
+        for o in obstacles {
+            pieces = pieces
+                .into_iter()
+                .flat_map(|c| split(c, o))
+                .filter(|c| !o.interior_contains(c.centroid(), 0.0))
+                .collect();
+        }
+        for r in regions {
+            pieces = pieces.into_iter().flat_map(|c| split(c, r)).collect();
+        }
+        let mut bins = Bins::new(ws, regions.len());
+        for (k, r) in regions.iter().enumerate() {
+            bins.insert(k, r.bbox());
+        }
+        pieces
+            .into_iter()
+            .map(|p| {
+                let labels = labels_of(&p, regions, &bins);
+                (p, labels)
+            })
+            .collect()
+    }
+
+    fn boxes(n: std::ops::Range<usize>) -> impl Strategy<Value = Vec<Polygon>> {
+        // Corners on a 0.5 m grid of [0, 6] × [0, 4]: many equal areas, so ties decide.
+        prop::collection::vec((0..12u8, 1..5u8, 0..8u8, 1..5u8), n).prop_map(|v| {
+            v.into_iter()
+                .map(|(x, w, y, h)| {
+                    let (x, y) = (f64::from(x) * 0.5, f64::from(y) * 0.5);
+                    let (w, h) = (f64::from(w) * 0.5, f64::from(h) * 0.5);
+                    Polygon::from_box([x, (x + w).min(6.0), y, (y + h).min(4.0)])
+                })
+                .filter(|p| p.area() > 0.0)
+                .collect()
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// The indexed merge makes the same cells, in the same order, as
+        /// testing every pair before every merge.
+        #[test]
+        fn indexed_merge_is_the_pairwise_greedy(obstacles in boxes(0..3), regions in boxes(0..6)) {
+            let ws = [0.0, 6.0, 0.0, 4.0];
+            let mut fast = pieces(ws, &obstacles, &regions);
+            let mut slow = fast.clone();
+            merge(&mut fast, ws);
+            merge_pairwise(&mut slow);
+            prop_assert_eq!(fast, slow);
+        }
+    }
 
     #[test]
     fn square_hole_gives_a_ring_of_four() {

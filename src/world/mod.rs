@@ -15,6 +15,7 @@
 //! - [`dynamics`]: the exact discretisation of integrator chains;
 //! - [`variants`]: the paper's benchmark worlds as generated TOML text.
 
+mod bins;
 pub mod cells;
 pub mod dynamics;
 pub mod geometry;
