@@ -33,6 +33,12 @@ pub const MIN_SHARED_EDGE: f64 = 1e-9;
 /// costs time in proportion to the number of cells.
 pub const MAX_HULL_MEMBERS: usize = 64;
 
+/// A cell with more neighbours than this grows no hulls from pairs of
+/// them: their number grows with the square of its degree (a long strip
+/// of free space among many small regions borders hundreds of cells).
+/// Fewer hulls relax fewer steps; the search stays complete.
+pub const MAX_PAIRED_NEIGHBOURS: usize = 12;
+
 /// Seconds each stage of [`decompose`] took, for measuring large worlds
 /// (`examples/many_regions.rs`).
 #[derive(Debug, Clone, Default)]
@@ -160,7 +166,8 @@ pub fn decompose_timed(
 }
 
 /// The world's [`CellHull`]s, distinct by members, grown from every cell
-/// with all its neighbours, with each one of them and with each two.
+/// with all its neighbours, with each one of them and (up to
+/// [`MAX_PAIRED_NEIGHBOURS`] of them) with each two.
 pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull> {
     let planning: Vec<Option<Polygon>> = cells
         .iter()
@@ -186,6 +193,9 @@ pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull
         let mut seeds: Vec<Vec<usize>> = vec![cell.neighbours.clone()];
         for (k, &a) in others.iter().enumerate() {
             seeds.push(vec![cell.id, a]);
+            if others.len() > MAX_PAIRED_NEIGHBOURS {
+                continue;
+            }
             for &b in &others[k + 1..] {
                 seeds.push(vec![cell.id, a, b]);
             }

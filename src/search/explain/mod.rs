@@ -163,6 +163,7 @@ fn search(
         .join(" & ");
     let options = PlanOptions {
         timeout: Some(deadline.saturating_duration_since(Instant::now())),
+        budget_start: None,
         max_horizon: Some(horizon),
         record_certificates: false,
         ..options.clone()
