@@ -61,13 +61,17 @@ fn main() {
 
     let obstacles: Vec<_> = world.obstacles.iter().map(|a| a.polygon.clone()).collect();
     let regions: Vec<_> = world.regions.iter().map(|a| a.polygon.clone()).collect();
-    let (cells, times) = decompose_timed(world.workspace, &obstacles, &regions, world.planner.margin);
+    let (cells, times) =
+        decompose_timed(world.workspace, &obstacles, &regions, world.planner.margin);
     for (stage, seconds) in &times.stages {
         println!("  decompose / {stage:<10} {seconds:.3} s");
     }
     let t = Instant::now();
     let _ = hulls(&cells, &obstacles, world.planner.margin);
-    println!("  hulls                  {:.3} s", t.elapsed().as_secs_f64());
+    println!(
+        "  hulls                  {:.3} s",
+        t.elapsed().as_secs_f64()
+    );
 
     let t = Instant::now();
     let mut enc = Encoding::new(&world);

@@ -86,9 +86,7 @@ pub fn decompose_timed(
         pieces = pieces
             .into_iter()
             .flat_map(|c| split(c, obstacle))
-            .filter(|c| {
-                !overlap(c.bbox(), b) || !obstacle.interior_contains(c.centroid(), 0.0)
-            })
+            .filter(|c| !overlap(c.bbox(), b) || !obstacle.interior_contains(c.centroid(), 0.0))
             .collect();
     }
     times.lap("obstacles", &mut lap);
@@ -174,8 +172,20 @@ pub fn hulls(cells: &[Cell], obstacles: &[Polygon], margin: f64) -> Vec<CellHull
         .map(|c| c.inner.iter().try_fold(c.polygon.clone(), |p, h| p.clip(h)))
         .collect();
     let workspace = cells.iter().map(|c| c.polygon.bbox()).fold(
-        [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY],
-        |a, b| [a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3])],
+        [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        |a, b| {
+            [
+                a[0].min(b[0]),
+                a[1].max(b[1]),
+                a[2].min(b[2]),
+                a[3].max(b[3]),
+            ]
+        },
     );
     let mut bins = Bins::new(workspace, cells.len());
     for c in cells {
@@ -334,7 +344,9 @@ fn merge(cells: &mut Vec<(Polygon, Vec<usize>)>, workspace: [f64; 4]) {
         m.bins.remove(a, pa.bbox());
         m.bins.remove(b, pb.bbox());
         m.bins.insert(a, union.bbox());
-        m.cells[a].as_mut().map(|c| c.0 = union);
+        if let Some(c) = m.cells[a].as_mut() {
+            c.0 = union;
+        }
         m.cells[b] = None;
         let last = m.order.len() - 1;
         m.order.swap_remove(key.j);
@@ -437,11 +449,13 @@ impl Merger {
             .bins
             .near(p.bbox())
             .into_iter()
-            .filter(|&other| other != id && !self.keys.contains_key(&(id.min(other), id.max(other))))
             .filter(|&other| {
-                self.cells[other].as_ref().is_some_and(|(q, l)| {
-                    l == labels && convex_union(p, q).is_some()
-                })
+                other != id && !self.keys.contains_key(&(id.min(other), id.max(other)))
+            })
+            .filter(|&other| {
+                self.cells[other]
+                    .as_ref()
+                    .is_some_and(|(q, l)| l == labels && convex_union(p, q).is_some())
             })
             .collect();
         for other in found {
@@ -566,7 +580,11 @@ mod tests {
     use proptest::prelude::*;
 
     /// The labelled pieces [`decompose`] merges, for random boxes.
-    fn pieces(ws: [f64; 4], obstacles: &[Polygon], regions: &[Polygon]) -> Vec<(Polygon, Vec<usize>)> {
+    fn pieces(
+        ws: [f64; 4],
+        obstacles: &[Polygon],
+        regions: &[Polygon],
+    ) -> Vec<(Polygon, Vec<usize>)> {
         let mut pieces = vec![Polygon::from_box(ws)];
         for o in obstacles {
             pieces = pieces
