@@ -17,6 +17,7 @@
 use crate::search::convex::{self, Guard};
 use crate::world::geometry::HalfPlane;
 use crate::world::World;
+use std::collections::HashMap;
 
 /// One map of the plane `p ↦ R (p − c) + c`, with `R` a signed
 /// permutation of the axes and `c` the workspace's centre, under which
@@ -174,6 +175,16 @@ pub fn world_symmetries(world: &World) -> Vec<Symmetry> {
 /// The cell each cell maps onto, if every cell's polygon and planning
 /// half-planes map onto one cell's, one to one.
 fn cell_map(world: &World, symmetry: &Symmetry, centre: [f64; 2]) -> Option<Vec<usize>> {
+    // Cells by the bucket of their vertices' mean: an image is looked for
+    // among the cells of its bucket and the eight around it only, the
+    // first by index as a scan of every cell would find it.
+    let mut buckets: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for (j, other) in world.cells.iter().enumerate() {
+        buckets
+            .entry(bucket_of(&other.polygon.vertices))
+            .or_default()
+            .push(j);
+    }
     let mut map = Vec::with_capacity(world.cells.len());
     for cell in &world.cells {
         let vertices: Vec<[f64; 2]> = cell
@@ -182,7 +193,16 @@ fn cell_map(world: &World, symmetry: &Symmetry, centre: [f64; 2]) -> Option<Vec<
             .iter()
             .map(|&p| symmetry.point(centre, p))
             .collect();
-        let image = world.cells.iter().position(|other| {
+        let (bx, by) = bucket_of(&vertices);
+        let mut candidates: Vec<usize> = (-1..=1)
+            .flat_map(|dx| (-1..=1).map(move |dy| (bx + dx, by + dy)))
+            .filter_map(|b| buckets.get(&b))
+            .flatten()
+            .copied()
+            .collect();
+        candidates.sort_unstable();
+        let image = candidates.into_iter().find(|&j| {
+            let other = &world.cells[j];
             same_set(&vertices, &other.polygon.vertices, |a, b| {
                 close(a[0], b[0]) && close(a[1], b[1])
             }) && same_halfplanes(symmetry, centre, &cell.inner, &other.inner)
@@ -201,18 +221,43 @@ fn cell_map(world: &World, symmetry: &Symmetry, centre: [f64; 2]) -> Option<Vec<
 /// The hull each hull maps onto: the one of the image cells, with the
 /// image half-planes (`symmetry.cells` already set).
 fn hull_map(world: &World, symmetry: &Symmetry, centre: [f64; 2]) -> Option<Vec<usize>> {
+    // Hulls by their members, in index order: the first match is the one
+    // a scan of every hull would find.
+    let mut by_members: HashMap<&[usize], Vec<usize>> = HashMap::new();
+    for (k, other) in world.hulls.iter().enumerate() {
+        by_members.entry(&other.members).or_default().push(k);
+    }
     world
         .hulls
         .iter()
         .map(|hull| {
             let mut members: Vec<usize> = hull.members.iter().map(|&c| symmetry.cells[c]).collect();
             members.sort_unstable();
-            world.hulls.iter().position(|other| {
-                other.members == members
-                    && same_halfplanes(symmetry, centre, &hull.inner, &other.inner)
-            })
+            by_members
+                .get(members.as_slice())?
+                .iter()
+                .copied()
+                .find(|&k| same_halfplanes(symmetry, centre, &hull.inner, &world.hulls[k].inner))
         })
         .collect()
+}
+
+/// Side in metres of the buckets [`cell_map`] files cells in: far above
+/// the tolerance of [`close`] at any workspace size, so a cell whose
+/// vertices match an image's lies in its bucket or a neighbouring one.
+const BUCKET: f64 = 1e-3;
+
+/// The bucket of the mean of `vertices`.
+fn bucket_of(vertices: &[[f64; 2]]) -> (i64, i64) {
+    let n = vertices.len().max(1) as f64;
+    let (sx, sy) = vertices
+        .iter()
+        .fold((0.0, 0.0), |(x, y), v| (x + v[0], y + v[1]));
+    // Saturating casts: a coordinate beyond i64 is no real workspace.
+    (
+        (sx / n / BUCKET).floor() as i64,
+        (sy / n / BUCKET).floor() as i64,
+    )
 }
 
 /// Whether the half-planes `from` map onto `to`, as a set.
