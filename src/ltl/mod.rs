@@ -4,6 +4,7 @@
 //! [`semantics`] is deliberately independent of the SAT encoding in
 //! [`crate::search::encode`]: it is the referee that plans are re-checked against.
 
+pub mod conjuncts;
 mod display;
 mod ident;
 mod lex;
@@ -12,6 +13,7 @@ pub mod random;
 pub mod robustness;
 pub mod semantics;
 
+pub use conjuncts::{conjuncts, Conjunct};
 pub use ident::is_identifier;
 pub(crate) use ident::{ends_ident, is_ident_start, KEYWORDS};
 pub use parse::{parse, Vocabulary};

@@ -35,11 +35,16 @@
 //! ([`encode::Encoding::add_pattern`], [`symmetry`]), and variants of recent
 //! ones are tried before a proposal's own programs ([`analogy`]; `learn.rs`).
 //! Every stage works on one search state (`state.rs`).
+//!
+//! After an unsat (or unknown) answer, [`explain`] says why: a minimal set
+//! of ψ's conjuncts with no plan, the regions no robot can enter, and
+//! whether that holds at every horizon.
 
 pub mod analogy;
 pub mod chains;
 pub mod convex;
 pub mod encode;
+pub mod explain;
 pub mod relax;
 pub mod symmetry;
 
@@ -53,19 +58,24 @@ mod team;
 #[cfg(test)]
 mod tests;
 
+pub use explain::{explain, Explanation};
 pub use horizon::plan;
 
 use crate::plan::Plan;
 use convex::Guard;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// How to run the planner; `None` fields take the world's `[planner]` values.
 #[derive(Debug, Clone, Default)]
 pub struct PlanOptions {
     /// Wall-clock budget; the search answers `unknown` when it runs out.
     pub timeout: Option<Duration>,
+    /// When the budget started counting (default: when [`plan`] is
+    /// called): the command line gives its own start, so that reading the
+    /// world and its cell decomposition count against `--timeout` too.
+    pub budget_start: Option<Instant>,
     /// Largest horizon tried.
     pub max_horizon: Option<usize>,
     /// Set from elsewhere (Ctrl-C) to stop the search with `unknown`.
