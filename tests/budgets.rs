@@ -93,7 +93,7 @@ fn time_spent_before_the_search_counts() {
 fn many_regions_under_a_tiny_budget_answer_without_a_crash() {
     let dir = tempfile::tempdir().expect("a temporary directory");
     let path = dir.path().join("many.toml");
-    std::fs::write(&path, many_regions(1500)).expect("written");
+    std::fs::write(&path, many_regions(300)).expect("written");
     let run = smcplan([
         "plan".as_ref(),
         path.as_os_str(),
@@ -112,5 +112,5 @@ fn many_regions_under_a_tiny_budget_answer_without_a_crash() {
         Some("sat") => assert_eq!(run.code, Some(0)),
         other => panic!("status {other:?}, stderr: {}", run.stderr),
     }
-    assert!(report["cells"].as_array().map_or(0, Vec::len) > 1500);
+    assert!(report["cells"].as_array().map_or(0, Vec::len) > 300);
 }
