@@ -419,6 +419,8 @@ shipped_worlds! {
     triangle_reach: "triangle-reach.toml" => Sat,
     unsat_walled: "unsat-walled.toml" => Unsat,
     fig1_team_4: "fig1-team-4.toml" => Sat,
+    drag_reach: "drag-reach.toml" => Sat,
+    corridor_repair: "corridor-repair.toml" => Sat,
 }
 
 #[test]

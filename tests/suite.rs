@@ -407,7 +407,7 @@ fn the_shipped_worlds_pass() {
     assert_eq!(run.code, Some(0), "{}\n{}", run.stdout, run.stderr);
     let summary = run.stdout.lines().last().expect("a summary");
     assert!(
-        summary.starts_with("ok: 10 worlds, 10 passed, 0 failed"),
+        summary.starts_with("ok: 11 worlds, 11 passed, 0 failed"),
         "{summary}"
     );
     assert!(

@@ -73,6 +73,7 @@ fn shipped_worlds_are_all_there() {
         "unsat-walled.toml",
         "triangle-reach.toml",
         "drag-reach.toml",
+        "corridor-repair.toml",
     ]) {
         assert!(names.iter().any(|n| n == expected), "{expected} missing");
     }
