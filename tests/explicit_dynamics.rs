@@ -204,3 +204,49 @@ proptest! {
         }
     }
 }
+
+/// A campaign runs on the drag world as on a chain world: every trial is
+/// executed and judged, and the trial of lowest ρ replays with `run`.
+#[test]
+fn the_drag_world_is_validated() {
+    let world = shipped("drag-reach.toml");
+    let world = world.to_str().expect("a UTF-8 path");
+    let run = smcplan([
+        "validate",
+        world,
+        "--trials",
+        "3",
+        "--noise",
+        "0.2",
+        "--mass-error",
+        "0.1",
+        "--seed",
+        "4",
+        "--json",
+    ]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    let v: Value = serde_json::from_str(&run.stdout).expect("validate --json");
+    let records = v["records"].as_array().expect("records");
+    assert_eq!(records.len(), 3);
+    assert_eq!(v["summary"]["trials"], 3);
+    let worst = &v["summary"]["worst"][0];
+    let record = &records[worst["index"].as_u64().expect("an index") as usize];
+    let mut args: Vec<String> = vec!["run".into()];
+    args.extend(
+        record["run_args"]
+            .as_array()
+            .expect("run_args")
+            .iter()
+            .map(|a| a.as_str().expect("a string").to_string()),
+    );
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    args.extend([
+        "--json".into(),
+        "--log".into(),
+        dir.path().join("d.mcap").display().to_string(),
+    ]);
+    let replay: Value = serde_json::from_str(&smcplan(&args).stdout).expect("run --json");
+    let rho = replay["robustness"].as_f64().expect("ρ");
+    assert!((rho - worst["robustness"].as_f64().expect("ρ")).abs() < 1e-9);
+    assert_eq!(replay["satisfied"], record["satisfied"]);
+}

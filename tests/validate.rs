@@ -147,7 +147,10 @@ fn jobs_do_not_change_the_answer_and_the_worst_logs_are_kept() {
     let (a, mut b) = (json(&one), json(&two));
     let kept = b["kept_logs"].as_array().expect("kept logs").clone();
     assert_eq!(kept.len(), 1);
+    // `--keep-worst` is a setting of the campaign, and the checksum covers it.
     b["kept_logs"] = a["kept_logs"].clone();
+    b["campaign"]["keep_worst"] = a["campaign"]["keep_worst"].clone();
+    b["crc32"] = a["crc32"].clone();
     assert_eq!(a, b, "the same campaign on 1 and 2 threads");
     // The start offsets keep within ±0.1 m and differ between trials.
     let offsets: Vec<f64> = a["records"]
