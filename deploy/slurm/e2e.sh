@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end check of the Slurm array on this machine: starts a single-node
 # Slurm cluster (Debian's slurm-wlm and munge, installed if missing), submits
-# a 3-task array campaign of worlds/cross-2.toml, waits, merges the shard
+# a 3-task array campaign of worlds/cross-2.toml (under disturbances and mass errors), waits, merges the shard
 # files and checks the merge against the unsharded campaign; stops what it
 # started. Needs root (the daemons) and the package registry (first run).
 #
@@ -11,6 +11,7 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 trials=${1:-30}
 seed=1
 shards=3
+model=(--noise 0.05 --mass-error 0.1)
 world=$repo/worlds/cross-2.toml
 
 [ "$(id -u)" = 0 ] || { echo "error: e2e.sh starts slurmctld, slurmd and munged: run it as root" >&2; exit 2; }
@@ -94,14 +95,14 @@ sinfo
 
 echo "== sbatch --array=0-$((shards - 1)): $trials trials of cross-2 in $shards shards"
 sbatch --wait --array=0-$((shards - 1)) --chdir "$work" --export=ALL,SMCPLAN="$smcplan" \
-    "$repo/deploy/slurm/campaign.sbatch" "$world" "$trials" "$seed" "$work/out"
+    "$repo/deploy/slurm/campaign.sbatch" "$world" "$trials" "$seed" "$work/out" "${model[@]}"
 ls -l "$work/out"
 
 echo "== merge"
-"$smcplan" merge "$work"/out/shard-*.json --json --out "$work/merged.json"
+"$smcplan" merge "$work"/out/shard-*.json --out "$work/merged.json" | head -3
 
 echo "== the unsharded campaign"
-"$smcplan" validate "$world" --trials "$trials" --seed "$seed" --json --out "$work/whole.json" >/dev/null
+"$smcplan" validate "$world" --trials "$trials" --seed "$seed" "${model[@]}" --out "$work/whole.json" | head -1
 
 if cmp -s "$work/merged.json" "$work/whole.json"; then
     echo "ok: the merge of $shards Slurm shards equals the unsharded campaign ($trials trials)"
