@@ -21,7 +21,7 @@
 //! `max` and negation commute with taking signs, and both evaluations run the
 //! same passes. The caller makes the scores so (see `crate::robustness`).
 
-use super::semantics::{nnf, Nnf};
+use super::semantics::{fixpoint, nnf, Nnf};
 use super::{Atom, Formula};
 
 /// The robustness of `formula` at every position of the lasso with positions
@@ -105,7 +105,8 @@ impl Scores<'_> {
             Nnf::Until(f, g) => {
                 let f = self.eval(f);
                 let g = self.eval(g);
-                fixpoint(&f, &g, self.loop_start, -top, |f, g, next| {
+                // Past the end nothing holds: the bottom, -top, for U and R alike.
+                fixpoint(&f, &g, self.loop_start, -top, -top, |f, g, next| {
                     g.max(f.min(next))
                 })
             }
@@ -113,40 +114,12 @@ impl Scores<'_> {
             Nnf::Release(f, g) => {
                 let f = self.eval(f);
                 let g = self.eval(g);
-                fixpoint(&f, &g, self.loop_start, top, |f, g, next| {
+                fixpoint(&f, &g, self.loop_start, top, -top, |f, g, next| {
                     g.min(f.max(next))
                 })
             }
         }
     }
-}
-
-/// Solves `v[t] = step(f[t], g[t], v[succ(t)])` as `semantics::fixpoint`
-/// does: one backward pass without a loop (past the end: `-top`, which is
-/// `start` for `U`; for `R` the bottom `-top` too, as nothing holds there),
-/// two with one, starting from `start` (the bottom for `U`, the top for `R`).
-fn fixpoint(
-    f: &[f64],
-    g: &[f64],
-    loop_start: Option<usize>,
-    start: f64,
-    step: impl Fn(f64, f64, f64) -> f64,
-) -> Vec<f64> {
-    let len = f.len();
-    let bottom = -start.abs();
-    let mut v = vec![start; len];
-    let passes = if loop_start.is_some() { 2 } else { 1 };
-    for _ in 0..passes {
-        for t in (0..len).rev() {
-            let next = if t + 1 < len {
-                v[t + 1]
-            } else {
-                loop_start.map_or(bottom, |k| v[k])
-            };
-            v[t] = step(f[t], g[t], next);
-        }
-    }
-    v
 }
 
 #[cfg(test)]

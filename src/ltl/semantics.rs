@@ -171,7 +171,7 @@ impl Word<'_> {
             Nnf::Until(f, g) => {
                 let f = self.eval(f);
                 let g = self.eval(g);
-                fixpoint(&f, &g, self.loop_start, false, |f, g, next| {
+                fixpoint(&f, &g, self.loop_start, false, false, |f, g, next| {
                     g || (f && next)
                 })
             }
@@ -179,16 +179,19 @@ impl Word<'_> {
             Nnf::Release(f, g) => {
                 let f = self.eval(f);
                 let g = self.eval(g);
-                fixpoint(&f, &g, self.loop_start, true, |f, g, next| g && (f || next))
+                fixpoint(&f, &g, self.loop_start, true, false, |f, g, next| {
+                    g && (f || next)
+                })
             }
         }
     }
 }
 
-/// Solves `v[t] = step(f[t], g[t], v[succ(t)])` over the positions.
+/// Solves `v[t] = step(f[t], g[t], v[succ(t)])` over the positions, for
+/// truth values and for robustness scores alike (`ltl::robustness`).
 ///
-/// Without a loop the value past the end is `false` (bounded semantics) and
-/// one backward pass is exact. With a loop at `k`, the values start at
+/// Without a loop the value past the end is `past_end` (`false`: bounded
+/// semantics) and one backward pass is exact. With a loop at `k`, the values start at
 /// `start` (`false` for the least fixpoint of `U`, `true` for the greatest of
 /// `R`) and two backward passes reach the fixpoint: the first pass is exact at
 /// `k` already, because from `k` the word visits every loop position in
@@ -197,13 +200,14 @@ impl Word<'_> {
 /// `start` at the wrap only matters when there is no such occurrence, and
 /// then it is the right answer); the second pass then starts from the exact
 /// value at `k` and is exact everywhere.
-fn fixpoint(
-    f: &[bool],
-    g: &[bool],
+pub(super) fn fixpoint<T: Copy>(
+    f: &[T],
+    g: &[T],
     loop_start: Option<usize>,
-    start: bool,
-    step: impl Fn(bool, bool, bool) -> bool,
-) -> Vec<bool> {
+    start: T,
+    past_end: T,
+    step: impl Fn(T, T, T) -> T,
+) -> Vec<T> {
     let len = f.len();
     let mut v = vec![start; len];
     let passes = if loop_start.is_some() { 2 } else { 1 };
@@ -212,7 +216,7 @@ fn fixpoint(
             let next = if t + 1 < len {
                 v[t + 1]
             } else {
-                loop_start.is_some_and(|k| v[k])
+                loop_start.map_or(past_end, |k| v[k])
             };
             v[t] = step(f[t], g[t], next);
         }
