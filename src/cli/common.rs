@@ -75,6 +75,19 @@ pub fn load_world(
     Ok(world)
 }
 
+/// Loads a world for `run` and `validate`: prints its warnings, or the
+/// error and gives the exit code.
+pub fn open_world(path: &Path) -> Result<World, u8> {
+    let world = World::from_file(path).map_err(|e| {
+        eprintln!("error: {e}");
+        EXIT_BAD_INPUT
+    })?;
+    for w in &world.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(world)
+}
+
 /// The exit code of a judged run (`run`, `check`).
 pub fn verdict_exit(verdict: &smcplan::Verdict) -> u8 {
     if verdict.satisfied() {

@@ -151,16 +151,10 @@ pub fn obtain_plan(
 
 /// `smcplan run`.
 pub fn run(args: &RunArgs) -> u8 {
-    let world = match World::from_file(&args.world) {
+    let world = match crate::common::open_world(&args.world) {
         Ok(w) => w,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
-        }
+        Err(code) => return code,
     };
-    for w in &world.warnings {
-        eprintln!("warning: {}: {w}", args.world.display());
-    }
     let interrupt = crate::common::interrupt_flag();
     let draws = match args.draws.as_deref().map(serde_json::from_str) {
         None => None,

@@ -188,16 +188,10 @@ pub fn run(args: &ValidateArgs) -> u8 {
         eprintln!("error: {m}");
         return EXIT_BAD_INPUT;
     }
-    let world = match World::from_file(&args.world) {
+    let world = match crate::common::open_world(&args.world) {
         Ok(w) => w,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
-        }
+        Err(code) => return code,
     };
-    for w in &world.warnings {
-        eprintln!("warning: {}: {w}", args.world.display());
-    }
     let interrupt = crate::common::interrupt_flag();
     let (plan, _) = match obtain_plan(&world, &args.world, args.plan.as_deref(), &interrupt) {
         Ok(p) => p,
